@@ -52,7 +52,7 @@ def stage_and_build(out_dir: Path, root: Path = ROOT) -> Path:
         dest = stage / "cosim" / f.relative_to(pkg)
         dest.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(f, dest)
-    (stage / "requirements.txt").write_text("numpy\nscipy\npyyaml\npin\n")
+    (stage / "requirements.txt").write_text("numpy\nscipy\npyyaml\npin\nnumba\n")
     cmd = [str(Path(sys.executable).with_name("pythonfmu")), "build", "-f",
            str(root / "fmus" / "motorcycle.py"), "-d", str(out_dir), str(stage / "cosim"),
            str(stage / "requirements.txt")]

@@ -41,7 +41,7 @@ from cosim.models.motorcycle.interface import (
 from cosim.models.motorcycle.model import MotorcycleModel
 from cosim.models.motorcycle.params import load_parameters
 
-REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin"]
+REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin", "numba"]
 
 _ROAD = struct.Struct("8d")  # road inputs -> MotorcycleData.road (2x4)
 _PORTS = struct.Struct("30d")  # port inputs -> MotorcycleData.port_wrench (5x6)

@@ -33,7 +33,7 @@ from cosim.models.rider.init import initialise
 from cosim.models.rider.model import PORTS
 from cosim.models.rider.params import load_params
 
-REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin"]
+REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin", "numba"]
 
 ARM_DOFS = tuple(
     f"{joint}_{side}_{axis}"
