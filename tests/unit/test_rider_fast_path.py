@@ -18,8 +18,8 @@ from cosim.models.mbs.batched import (
     rotvec_to_matrix,
     skew,
 )
-from cosim.models.rider.actuators import DEFINED
-from cosim.models.rider.body import _LMAP_GIBBS, PortKinematics, RiderBody
+from cosim.models.rider.actuators import DEFINED, TORQUE
+from cosim.models.rider.body import PortKinematics, RiderBody
 from cosim.models.rider.contacts import gibbs_from_matrix, grip_forces, peg_forces, seat_force
 from cosim.models.rider.init import initialise
 from cosim.models.rider.wobbling import wobble_law
@@ -144,21 +144,34 @@ def test_saturated_pid_equals_the_actuator_law(riding) -> None:
     np.testing.assert_allclose(body.act.integ, ref["integ"], rtol=1e-12, atol=1e-15)
 
 
-def test_reference_maps_equal_the_linear_map(riding) -> None:
-    body = copy.deepcopy(riding[0])
-    body.act.set_value[body.defined_modes == DEFINED] -= 0.2
+def test_set_values_and_torque_mode_changed_between_steps(riding) -> None:
+    """A step after the set values moved (and one DOF switched to torque input) equals
+    the per-contact evaluation of its own state: nothing of the last step is reused."""
+    body, ports = copy.deepcopy(riding)
     body.step(H)
-    ref = body.act.reference()
-    th = ref[body.rm.sph_dof]
-    a = np.linalg.norm(th, axis=1)
-    qc = np.column_stack((-th * (np.sin(a / 2) / a)[:, None], np.cos(a / 2)))
-    L = (qc @ _LMAP_GIBBS).reshape(-1, 4, 4)
-    np.testing.assert_allclose(body._Lq[: len(th)], L, rtol=0, atol=1e-15)
-    # the Gibbs vector of R_ref^T R from the maps
-    q = body.q[body.rm.sph_q]
-    qe = (L @ q[:, :, None])[:, :, 0]
-    R = rotvec_to_matrix(th).transpose(0, 2, 1) @ quat_xyzw_to_matrix(q)
-    np.testing.assert_allclose(qe[:, :3] / qe[:, 3:], gibbs_from_matrix(R), atol=1e-12)
+    body.act.set_value[body.defined_modes == DEFINED] -= 0.2
+    modes = body.act.mode.copy()
+    modes[body.rm.dof_names.index("knee_left_y")] = TORQUE
+    body.act.set_modes(modes)
+    body.act.torque_in[:] = 7.0
+    ref = _reference(body, ports)
+    body.step(H)
+    np.testing.assert_allclose(body.tau, ref["tau"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
+    assert body.joint_torques[body.rm.dof_names.index("knee_left_y")] == 7.0
+
+
+def test_joint_errors_are_the_kernel_errors(riding) -> None:
+    """``joint_errors`` (numpy, used at initialisation) and the kernel's actuator law
+    agree: with only stiffness acting (v = 0, passive), tau = K e."""
+    body = copy.deepcopy(riding[0])
+    body.v[:] = 0.0
+    body.act.set_modes(np.zeros_like(body.act.mode))
+    body.act.bias[:] = 0.0
+    body.disturbance = np.zeros(3)
+    body._acceleration(H)
+    np.testing.assert_allclose(body.joint_torques, body.act.K * body.joint_errors(),
+                               rtol=1e-12, atol=1e-12)  # fmt: skip
 
 
 def test_batched_helpers() -> None:
@@ -184,3 +197,16 @@ def test_buffer_views_follow_pinocchio_also_in_a_copy(riding) -> None:
         assert np.array_equal(body._oM[j, 9:], d.oMi[j].translation)
         assert np.array_equal(body._liR[j].reshape(3, 3).T, d.liMi[j].rotation)
         assert np.array_equal(body._vJ[j], d.v[j].vector)
+
+
+def test_joint_angles_invert_the_posture_map(riding) -> None:
+    """``angles_from_q`` (compiled) inverts ``q_with_angles`` (Rodrigues + Pinocchio's
+    quaternion), small rotations (the 2 / w branch) included."""
+    from cosim.models.rider.body import angles_from_q, q_with_angles
+
+    body = riding[0]
+    rng = np.random.default_rng(11)
+    for scale in (1.0, 1e-8):
+        th = rng.uniform(-scale, scale, size=len(body.rm.dof_names))
+        q = q_with_angles(body.rm, body.q, th)
+        np.testing.assert_allclose(angles_from_q(body.rm, q), th, rtol=1e-9, atol=1e-15)

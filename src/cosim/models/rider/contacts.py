@@ -3,8 +3,9 @@
 All quantities in the world frame (ISO 8855, z up) unless named ``*_p`` (port frame).
 Every function returns the force (N) and torque (N m) acting on the rider's body at the
 body contact point; the motorcycle receives the opposite (see ``body.RiderBody``).
-Written for speed: a few numpy calls per law whatever the number of contacts, and plain
-floats for the single seat contact.
+The vectorised numpy laws here are the readable reference; the seat and peg laws the
+body's compiled step uses (``kernels``) are the ``njit`` functions ``seat_law`` and
+``peg_law``, which ``seat_force`` and ``peg_forces_scalar`` wrap.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import math
 
 import numpy as np
 
+from cosim.models.mbs.jit import njit
 from cosim.models.rider.params import GripSpec, PegSpec, SeatSpec
 
 
@@ -72,34 +74,55 @@ def peg_forces(
     return np.column_stack((ft * k[:, None], N)), anchor
 
 
+#: parameter vectors of the compiled laws (``seat_law``, ``peg_law``), field order
+SEAT_FIELDS = ("radius", "C_z", "D_z", "l_dt", "mu", "v_reg", "C_t", "D_t")
+PEG_FIELDS = ("C_n", "D_n", "C_t", "D_t", "mu")
+GRIP_FIELDS = ("C_t", "D_t", "C_r", "D_r")
+
+
+def law_vector(spec: SeatSpec | PegSpec | GripSpec) -> np.ndarray:
+    """The float parameter vector of a contact spec in its law's field order."""
+    fields = {SeatSpec: SEAT_FIELDS, PegSpec: PEG_FIELDS, GripSpec: GRIP_FIELDS}[type(spec)]
+    return np.array([float(getattr(spec, f)) for f in fields])
+
+
+@njit
+def peg_law(
+    p: np.ndarray, rx: float, vx: float, ry: float, vy: float, rz: float, vz: float,
+    ax: float, ay: float,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """``peg_forces`` for one foot in plain floats: p = ``law_vector(PegSpec)``; the foot
+    point (r) and velocity (v) relative to the peg point, peg frame; the tangential
+    anchor (ax, ay). Returns (F_x, F_y, F_z) on the foot and the new anchor."""
+    c_n, d_n, c_t, d_t, mu = p[0], p[1], p[2], p[3], p[4]
+    pen = -rz
+    N = c_n * pen - d_n * vz if pen > 0.0 else 0.0
+    N = N if N > 0.0 else 0.0
+    fx = -(c_t * (rx - ax) + d_t * vx)
+    fy = -(c_t * (ry - ay) + d_t * vy)
+    mag = math.hypot(fx, fy)
+    lim = mu * N
+    if mag > lim:  # slipping: the anchor where the spring alone gives the limited force
+        k = lim / mag
+        fx, fy = fx * k, fy * k
+        ax, ay = rx + fx / c_t, ry + fy / c_t
+    return fx, fy, N, ax, ay
+
+
 def peg_forces_scalar(
     spec: PegSpec, rel: list, anchor: np.ndarray
 ) -> tuple[list[list[float]], np.ndarray]:
-    """``peg_forces`` in plain floats for the two feet (faster for two contacts).
+    """``peg_forces`` through the compiled law ``peg_law`` for the two feet.
 
     rel: per foot [[dr_x, dv_x], [dr_y, dv_y], [dr_z, dv_z]] in the peg frame; anchor
     (2, 2). Returns the forces [[F_x, F_y, F_z]] x 2 on the feet (peg frames) and the new
-    anchors (``anchor`` itself when none moved)."""
-    out = []
-    new = anchor  # copied when an anchor moves (the caller's array is never written)
-    an = anchor.tolist()
+    anchors (a new array; ``anchor`` is not written)."""
+    p = law_vector(spec)
+    out, new = [], np.array(anchor, dtype=float)
     for k in range(2):
         (rx, vx), (ry, vy), (rz, vz) = rel[k]
-        pen = -rz
-        N = spec.C_n * pen - spec.D_n * vz if pen > 0.0 else 0.0
-        N = N if N > 0.0 else 0.0
-        fx = -(spec.C_t * (rx - an[k][0]) + spec.D_t * vx)
-        fy = -(spec.C_t * (ry - an[k][1]) + spec.D_t * vy)
-        mag = math.hypot(fx, fy)
-        lim = spec.mu * N
-        if mag > lim:
-            c = lim / mag
-            fx, fy = fx * c, fy * c
-            if new is anchor:
-                new = anchor.copy()
-            new[k, 0] = rx + fx / spec.C_t
-            new[k, 1] = ry + fy / spec.C_t
-        out.append([fx, fy, N])
+        fx, fy, fz, new[k, 0], new[k, 1] = peg_law(p, rx, vx, ry, vy, rz, vz, *new[k])
+        out.append([fx, fy, fz])
     return out, new
 
 
@@ -112,7 +135,22 @@ def seat_force(
     z0 (m): gap between the sphere and the plane now (negative: penetration); zd (m/s):
     its rate; st, vt: position and sliding velocity (x, y) of the sphere's lowest point on
     the plane; anchor: the tangential bristle's anchor (x, y) on the plane; h (s): the
-    step over which the anchor creeps.
+    step over which the anchor creeps. The law itself is ``seat_law`` (compiled).
+
+    Returns (F_x, F_y, F_z) on the rider (saddle frame), the penetration (m) and the
+    anchor at the end of the step.
+    """
+    return seat_law(law_vector(spec), float(z0), float(zd), float(st[0]), float(st[1]),
+                    float(vt[0]), float(vt[1]), float(anchor[0]), float(anchor[1]),
+                    float(h))  # fmt: skip
+
+
+@njit
+def seat_law(
+    p: np.ndarray, z0: float, zd: float, sx: float, sy: float, vx: float, vy: float,
+    ax: float, ay: float, h: float,
+) -> tuple[float, float, float, float, float, float]:  # fmt: skip
+    """``seat_force`` in plain floats, p = ``law_vector(SeatSpec)``.
 
     Normal: N = C_z p + Fd with Fd = -D_z zd ramp(p / l_dt) while compressing (zd < 0)
     only, N >= 0, where p is the penetration. Contact onset and release are located
@@ -129,10 +167,8 @@ def seat_force(
     spring-damper (C_t, D_t) in series: the anchor moves at the u for which the friction
     equals the elastic bristle force, and follows the contact point when the bristle
     force reaches mu N. Out of contact the anchor sits under the sphere.
-
-    Returns (F_x, F_y, F_z) on the rider (saddle frame), the penetration (m) and the
-    anchor at the end of the step.
     """
+    c_z, d_z, l_dt, mu, v_reg, c_t, d_t = p[1], p[2], p[3], p[4], p[5], p[6], p[7]
     pen = -z0
     if h > 0.0:
         half = 0.5 * zd * h
@@ -140,27 +176,25 @@ def seat_force(
         if lo < 0.0:
             pen = hi * hi / (2.0 * (hi - lo)) if hi > 0.0 else 0.0
     if pen <= 0.0:
-        return 0.0, 0.0, 0.0, 0.0, st[0], st[1]
-    N = spec.C_z * pen
+        return 0.0, 0.0, 0.0, 0.0, sx, sy
+    N = c_z * pen
     if zd < 0.0:
-        N -= spec.D_z * zd * min(pen / spec.l_dt, 1.0)
+        N -= d_z * zd * min(pen / l_dt, 1.0)
     N = max(N, 0.0)
-    limit = spec.mu * N
-    ex, ey = st[0] - anchor[0], st[1] - anchor[1]
-    el = spec.C_t * math.hypot(ex, ey)  # elastic bristle force magnitude
-    fx = -spec.C_t * ex - spec.D_t * vt[0]
-    fy = -spec.C_t * ey - spec.D_t * vt[1]
+    limit = mu * N
+    ex, ey = sx - ax, sy - ay
+    el = c_t * math.hypot(ex, ey)  # elastic bristle force magnitude
+    fx = -c_t * ex - d_t * vx
+    fy = -c_t * ey - d_t * vy
     f = math.hypot(fx, fy)
     if f > limit:  # sliding: friction at its Coulomb value, the anchor follows
         k = limit / f
         fx, fy = fx * k, fy * k
-        ax, ay = st[0] + fx / spec.C_t, st[1] + fy / spec.C_t
+        ax, ay = sx + fx / c_t, sy + fy / c_t
     elif el > 0.0 and limit > 0.0:  # sticking: creep at the regularised slip speed
         r = min(el / limit, 1.0)
-        u = spec.v_reg * (1.0 - math.sqrt(1.0 - r))  # inverse of mu N x (2 - x), x = u/v_reg
-        step = min(u * h, el / spec.C_t)
-        ax = anchor[0] + step * ex * spec.C_t / el
-        ay = anchor[1] + step * ey * spec.C_t / el
-    else:
-        ax, ay = anchor
+        u = v_reg * (1.0 - math.sqrt(1.0 - r))  # inverse of mu N x (2 - x), x = u/v_reg
+        step = min(u * h, el / c_t)
+        ax = ax + step * ex * c_t / el
+        ay = ay + step * ey * c_t / el
     return fx, fy, N, pen, ax, ay

@@ -1,0 +1,264 @@
+"""Compiled hot path of the rider body (``body.RiderBody``): per evaluation of the
+acceleration, the five contact wrenches and the generalised forces of the joint
+actuators and wobbling masses.
+
+Both kernels read Pinocchio's data through the buffer views of ``RiderBody`` (rows per
+joint): ``oM`` (12: world rotation column by column, then translation), ``liR`` (9:
+rotation relative to the parent joint, column by column), ``vJ`` (6: spatial velocity,
+linear then angular, joint frame); ``contact_wrenches`` writes the external wrenches
+``fJ`` (6: force, torque about the joint origin, joint frame). Port rows are the FMU's
+input layout (13: r, quaternion w x y z, v, w; world frame ISO 8855).
+
+The equations are those of ``contacts`` (eq. 3 grips, eq. 4 seat, pegs), ``wobbling``
+(eq. 1) and ``actuators`` (eq. 2); tests/unit/test_rider_fast_path.py checks these
+kernels against a per-contact evaluation with Pinocchio's objects and those modules'
+numpy laws.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from cosim.models.mbs.jit import njit
+from cosim.models.rider.actuators import DEFINED, TORQUE
+from cosim.models.rider.contacts import peg_law, seat_law
+
+SEAT, HAND_LEFT, HAND_RIGHT, FOOT_LEFT, FOOT_RIGHT = range(5)  #: contact rows (= PORTS)
+
+
+@njit
+def _port_frame(P: np.ndarray, Rp: np.ndarray) -> None:
+    """Rotation (port -> world) of a port row's quaternion, normalised, into Rp."""
+    w, x, y, z = P[3], P[4], P[5], P[6]
+    s = 2.0 / (w * w + x * x + y * y + z * z)
+    Rp[0, 0] = 1.0 - s * (y * y + z * z)
+    Rp[0, 1] = s * (x * y - z * w)
+    Rp[0, 2] = s * (x * z + y * w)
+    Rp[1, 0] = s * (x * y + z * w)
+    Rp[1, 1] = 1.0 - s * (x * x + z * z)
+    Rp[1, 2] = s * (y * z - x * w)
+    Rp[2, 0] = s * (x * z - y * w)
+    Rp[2, 1] = s * (y * z + x * w)
+    Rp[2, 2] = 1.0 - s * (x * x + y * y)
+
+
+@njit
+def contact_wrenches(
+    oM: np.ndarray, vJ: np.ndarray, fJ: np.ndarray, joints: np.ndarray, points: np.ndarray,
+    ports: np.ndarray, s_ext: float, R_off: np.ndarray, seat_p: np.ndarray,
+    grip_p: np.ndarray, peg_p: np.ndarray, h: float, anchors: np.ndarray,
+    anchors_new: np.ndarray, react: np.ndarray,
+) -> float:  # fmt: skip
+    """Contact wrenches of the seat, both hands and both feet; returns the seat
+    penetration (m).
+
+    joints (5,): the contact joints (pelvis, hands, feet); points (5, 3): the body
+    contact points in their joint frames (seat sphere centre, grip points, peg points),
+    m; ports (5, 13): the port rows, positions extrapolated by s_ext (s) at their
+    velocities; R_off (2, 3, 3): the hands' rest orientations in the grip frames;
+    seat_p, grip_p, peg_p: ``contacts.law_vector`` of the specs; h (s): the step (seat
+    contact onset window, bristle creep); anchors (6,): tangential anchors (seat x, y in
+    the saddle frame; per foot x, y in its peg frame), the new ones into anchors_new.
+
+    Writes fJ rows of the contact joints (force and torque on the rider, joint frame)
+    and react (5, 6): force and torque (about the port point) on the motorcycle, world.
+    """
+    Rp = np.empty((3, 3))
+    R = np.empty((3, 3))
+    Q = np.empty((3, 3))
+    dr, dv, dw, c = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    F, T, arm, wp = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    pen = 0.0
+    radius = seat_p[0]
+    for k in range(5):
+        j = joints[k]
+        P = ports[k]
+        _port_frame(P, Rp)
+        for a in range(3):
+            for b in range(3):
+                R[a, b] = oM[j, 3 * b + a]
+        for a in range(3):  # Q = Rp^T R: joint frame -> port frame
+            for b in range(3):
+                Q[a, b] = Rp[0, a] * R[0, b] + Rp[1, a] * R[1, b] + Rp[2, a] * R[2, b]
+        px, py, pz = points[k, 0], points[k, 1], points[k, 2]
+        vx, vy, vz = vJ[j, 0], vJ[j, 1], vJ[j, 2]
+        ox, oy, oz = vJ[j, 3], vJ[j, 4], vJ[j, 5]
+        # point velocity in the joint frame: v + omega x p
+        ux, uy, uz = vx + oy * pz - oz * py, vy + oz * px - ox * pz, vz + ox * py - oy * px
+        for a in range(3):
+            e = oM[j, 9 + a] - (P[a] + s_ext * P[7 + a])  # joint origin - port point, world
+            xw = e + R[a, 0] * px + R[a, 1] * py + R[a, 2] * pz  # contact point - port point
+            T[a] = xw  # scratch: world offsets, rotated below
+            F[a] = e
+        for a in range(3):  # into the port frame
+            dr[a] = Rp[0, a] * T[0] + Rp[1, a] * T[1] + Rp[2, a] * T[2]
+            c[a] = Rp[0, a] * F[0] + Rp[1, a] * F[1] + Rp[2, a] * F[2]
+            wp[a] = Rp[0, a] * P[10] + Rp[1, a] * P[11] + Rp[2, a] * P[12]
+            vpa = Rp[0, a] * P[7] + Rp[1, a] * P[8] + Rp[2, a] * P[9]
+            dv[a] = Q[a, 0] * ux + Q[a, 1] * uy + Q[a, 2] * uz - vpa
+            dw[a] = Q[a, 0] * ox + Q[a, 1] * oy + Q[a, 2] * oz - wp[a]
+        # relative velocity seen in the rotating port frame: - (Rp^T w_port) x dr
+        dv[0] -= wp[1] * dr[2] - wp[2] * dr[1]
+        dv[1] -= wp[2] * dr[0] - wp[0] * dr[2]
+        dv[2] -= wp[0] * dr[1] - wp[1] * dr[0]
+        for a in range(3):
+            T[a] = 0.0
+            arm[a] = dr[a]
+        if k == SEAT:  # eq. 4 at the sphere's lowest point along the saddle normal
+            F[0], F[1], F[2], pen, anchors_new[0], anchors_new[1] = seat_law(
+                seat_p, dr[2] - radius, dv[2], dr[0], dr[1], dv[0], dv[1], anchors[0],
+                anchors[1], h)  # fmt: skip
+            arm[2] -= radius
+        elif k <= HAND_RIGHT:  # eq. 3, rotation: Gibbs vector of Q R_off^T
+            c_t, d_t, c_r, d_r = grip_p[0], grip_p[1], grip_p[2], grip_p[3]
+            Ro = R_off[k - HAND_LEFT]
+            for a in range(3):
+                for b in range(3):
+                    R[a, b] = Q[a, 0] * Ro[b, 0] + Q[a, 1] * Ro[b, 1] + Q[a, 2] * Ro[b, 2]
+            g = 2.0 / (1.0 + R[0, 0] + R[1, 1] + R[2, 2])
+            T[0] = -(c_r * g * (R[2, 1] - R[1, 2]) + d_r * dw[0])
+            T[1] = -(c_r * g * (R[0, 2] - R[2, 0]) + d_r * dw[1])
+            T[2] = -(c_r * g * (R[1, 0] - R[0, 1]) + d_r * dw[2])
+            for a in range(3):
+                F[a] = -(c_t * dr[a] + d_t * dv[a])
+        else:
+            i = 2 + 2 * (k - FOOT_LEFT)
+            F[0], F[1], F[2], anchors_new[i], anchors_new[i + 1] = peg_law(
+                peg_p, dr[0], dv[0], dr[1], dv[1], dr[2], dv[2], anchors[i], anchors[i + 1])
+        # reaction torque on the motorcycle about the port point RT = -(T + arm x F), the
+        # torque about the joint origin n = T + (arm - c) x F (port frame axes)
+        rt0 = -(T[0] + arm[1] * F[2] - arm[2] * F[1])
+        rt1 = -(T[1] + arm[2] * F[0] - arm[0] * F[2])
+        rt2 = -(T[2] + arm[0] * F[1] - arm[1] * F[0])
+        lx, ly, lz = arm[0] - c[0], arm[1] - c[1], arm[2] - c[2]
+        n0 = T[0] + ly * F[2] - lz * F[1]
+        n1 = T[1] + lz * F[0] - lx * F[2]
+        n2 = T[2] + lx * F[1] - ly * F[0]
+        for a in range(3):
+            fJ[j, a] = Q[0, a] * F[0] + Q[1, a] * F[1] + Q[2, a] * F[2]
+            fJ[j, 3 + a] = Q[0, a] * n0 + Q[1, a] * n1 + Q[2, a] * n2
+            react[k, a] = -(Rp[a, 0] * F[0] + Rp[a, 1] * F[1] + Rp[a, 2] * F[2])
+            react[k, 3 + a] = Rp[a, 0] * rt0 + Rp[a, 1] * rt1 + Rp[a, 2] * rt2
+    return pen
+
+
+@njit
+def _spow1(x: float, e: float) -> float:
+    """|x|^(e - 1), exact products for the usual e = 3 and e = 2."""
+    if e == 3.0:
+        return x * x
+    if e == 2.0:
+        return abs(x)
+    if e == 1.0:
+        return 1.0
+    return abs(x) ** (e - 1.0)
+
+
+@njit
+def generalised_forces(
+    q: np.ndarray, v: np.ndarray, liR: np.ndarray, sph_q: np.ndarray, sph_dof: np.ndarray,
+    ang_q: np.ndarray, ang_dof: np.ndarray, dof_v: np.ndarray, wob_q: np.ndarray,
+    wob_v: np.ndarray, wob_j: np.ndarray, wob_coef: np.ndarray, wob_exp: np.ndarray,
+    gains: np.ndarray, mode: np.ndarray, set_value: np.ndarray, q0: np.ndarray,
+    torque_in: np.ndarray, bias: np.ndarray, h: float, integ: np.ndarray,
+    act_tau: np.ndarray, tau: np.ndarray,
+) -> None:  # fmt: skip
+    """Joint actuator torques (eq. 2) and wobbling-mass forces (eq. 1) into tau (nv).
+
+    Joints: the error X = q - ref (angles) or the Gibbs vector of R_ref^T R (spherical
+    joints, child frame; ref the rotation vector of the set value or neutral posture),
+    rate V = v; tau = -K X - D V, plus for DEFINED DOFs K_I int(e) (e = -X, integrated
+    over h into integ) clamped to +-limit with conditional integration; TORQUE DOFs take
+    torque_in; bias adds to all. gains (4, ndof): K, D, K_I (N m/rad, N m s/rad,
+    N m/(rad s)), limit (N m). act_tau (ndof,) receives the actuator torques.
+
+    Wobblers (rows of wob_q (n, 7), wob_v (n, 6), joints wob_j): translation X in the
+    bone frame, velocity V rotated into the bone frame (liR of the wobbler joint),
+    rotation = Gibbs vector; per axis g = X (c + c_nl |X|^(Se_c - 1)) + V (d + d_nl
+    |V|^(Se_d - 1)) with wob_coef (4, n, 6) = c, c_nl, d, d_nl ([translation, rotation]
+    axes) and wob_exp = (Se_ct, Se_cr, Se_dt, Se_dr); the force -g acts on the wobbler
+    (translation rotated back into the wobbler frame).
+    """
+    X = np.empty(set_value.size)
+    # spherical joints: X = 2 xyz / w of conj(q_ref) q (x, y, z, w storage)
+    for k in range(sph_q.shape[0]):
+        d0, d1, d2 = sph_dof[k, 0], sph_dof[k, 1], sph_dof[k, 2]
+        t0 = set_value[d0] if mode[d0] == DEFINED else q0[d0]
+        t1 = set_value[d1] if mode[d1] == DEFINED else q0[d1]
+        t2 = set_value[d2] if mode[d2] == DEFINED else q0[d2]
+        a = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        f = math.sin(-0.5 * a) / (a + 1e-300)
+        px, py, pz, pw = t0 * f, t1 * f, t2 * f, math.cos(0.5 * a)
+        i = sph_q[k, 0]
+        qx, qy, qz, qw = q[i], q[i + 1], q[i + 2], q[i + 3]
+        ew = pw * qw - px * qx - py * qy - pz * qz
+        s = 2.0 / ew
+        X[d0] = s * (pw * qx + px * qw + py * qz - pz * qy)
+        X[d1] = s * (pw * qy - px * qz + py * qw + pz * qx)
+        X[d2] = s * (pw * qz + px * qy - py * qx + pz * qw)
+    for k in range(ang_q.shape[0]):
+        d = ang_dof[k]
+        X[d] = q[ang_q[k]] - (set_value[d] if mode[d] == DEFINED else q0[d])
+    for d in range(set_value.size):
+        x, vd = X[d], v[dof_v[d]]
+        u0 = -gains[0, d] * x - gains[1, d] * vd
+        u = u0
+        if mode[d] == TORQUE:
+            u = torque_in[d]
+        elif mode[d] == DEFINED:
+            i_new = integ[d] - x * h
+            ki, lim = gains[2, d], gains[3, d]
+            u = u0 + ki * i_new
+            if abs(u) > lim:  # conditional integration: hold if saturated the error's way
+                if np.sign(-x) == np.sign(u):
+                    i_new = integ[d]
+                u = min(max(u0 + ki * i_new, -lim), lim)
+            integ[d] = i_new
+        u += bias[d]
+        act_tau[d] = u
+        tau[dof_v[d]] = u
+    ect, ecr, edt, edr = wob_exp[0], wob_exp[1], wob_exp[2], wob_exp[3]
+    g = np.empty(6)
+    for k in range(wob_q.shape[0]):
+        j = wob_j[k]
+        iq, iv = wob_q[k], wob_v[k]
+        s = 2.0 / q[iq[6]]
+        for a in range(3):  # translation: velocity into the bone frame
+            vb = liR[j, a] * v[iv[0]] + liR[j, 3 + a] * v[iv[1]] + liR[j, 6 + a] * v[iv[2]]
+            x = q[iq[a]]
+            g[a] = (x * (wob_coef[0, k, a] + wob_coef[1, k, a] * _spow1(x, ect))
+                    + vb * (wob_coef[2, k, a] + wob_coef[3, k, a] * _spow1(vb, edt)))
+            x = s * q[iq[3 + a]]
+            w = v[iv[3 + a]]
+            b = 3 + a
+            g[b] = (x * (wob_coef[0, k, b] + wob_coef[1, k, b] * _spow1(x, ecr))
+                    + w * (wob_coef[2, k, b] + wob_coef[3, k, b] * _spow1(w, edr)))
+        for a in range(3):  # -g: force into the wobbler frame (R^T), torque as is
+            tau[iv[a]] = -(liR[j, 3 * a] * g[0] + liR[j, 3 * a + 1] * g[1]
+                           + liR[j, 3 * a + 2] * g[2])
+            tau[iv[3 + a]] = -g[3 + a]
+
+
+@njit
+def joint_angles(
+    q: np.ndarray, sph_q: np.ndarray, sph_dof: np.ndarray, ang_q: np.ndarray,
+    ang_dof: np.ndarray, out: np.ndarray,
+) -> None:  # fmt: skip
+    """Joint angles (rad) of configuration q into out (``dof_names`` order): the angle
+    coordinates as they are; for spherical joints the rotation vector (axis x angle,
+    angle in [0, pi]) of the joint quaternion (x, y, z, w)."""
+    for k in range(ang_q.shape[0]):
+        out[ang_dof[k]] = q[ang_q[k]]
+    for k in range(sph_q.shape[0]):
+        i = sph_q[k, 0]
+        x, y, z, w = q[i], q[i + 1], q[i + 2], q[i + 3]
+        s = math.sqrt(x * x + y * y + z * z)
+        if s < 1e-6:  # 2 atan2(s, |w|) / s -> 2 / |w|; the sign of w: the short way round
+            f = 2.0 / w if w != 0.0 else 2.0
+        else:
+            f = 2.0 * math.atan2(s, abs(w)) * math.copysign(1.0, w) / s
+        out[sph_dof[k, 0]] = x * f
+        out[sph_dof[k, 1]] = y * f
+        out[sph_dof[k, 2]] = z * f
