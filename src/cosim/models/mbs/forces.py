@@ -1,4 +1,4 @@
-"""Scalar force elements on plain floats (hot-path friendly).
+"""Scalar force elements on plain floats; the force law compiled for the kernels.
 
 Sign conventions: a *travel* ``s`` (m or rad) is positive in compression; the element
 returns the force (N or N m) that resists compression, positive when pushing the two
@@ -8,6 +8,22 @@ ends apart, and its stored energy (J).
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+from cosim.models.mbs.jit import njit
+
+
+@njit
+def spring_damper_force(k: float, c: float, preload: float, s_max: float, k_stop: float,
+                        c_stop: float, s: float, sdot: float) -> float:
+    """Force (N) of a :class:`SpringDamper` with these attributes pushing its ends apart
+    at travel ``s`` (m) and rate ``sdot`` (m/s) (compiled: the kernels call it, and so
+    does :meth:`SpringDamper.force`)."""
+    f = preload + k * s + c * sdot
+    if s < 0.0:
+        f += k_stop * s + c_stop * sdot
+    elif s > s_max:
+        f += k_stop * (s - s_max) + c_stop * sdot
+    return f
 
 
 @dataclass(frozen=True)
@@ -30,12 +46,13 @@ class SpringDamper:
 
     def force(self, s: float, sdot: float) -> float:
         """Force (N) pushing the ends apart at travel ``s`` (m) and rate ``sdot`` (m/s)."""
-        f = self.preload + self.k * s + self.c * sdot
-        if s < 0.0:
-            f += self.k_stop * s + self.c_stop * sdot
-        elif s > self.s_max:
-            f += self.k_stop * (s - self.s_max) + self.c_stop * sdot
-        return f
+        return spring_damper_force(self.k, self.c, self.preload, self.s_max, self.k_stop,
+                                   self.c_stop, float(s), float(sdot))
+
+    def constants(self) -> tuple[float, float, float, float, float, float]:
+        """(k, c, preload, s_max, k_stop, c_stop): the first arguments of
+        :func:`spring_damper_force`, for packing into a kernel's constants."""
+        return self.k, self.c, self.preload, self.s_max, self.k_stop, self.c_stop
 
     def energy(self, s: float) -> float:
         """Elastic energy (J) stored at travel ``s`` (m), zero at s = 0."""

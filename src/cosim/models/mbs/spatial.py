@@ -1,4 +1,5 @@
-"""Small rotation helpers on plain floats and 3x3 numpy matrices.
+"""Small rotation helpers on plain floats and 3x3 numpy matrices; the scalar laws
+compiled (``*_entries``, :func:`yrp_rates`) so that kernels call the same code.
 
 Conventions: world frame ISO 8855 (x forward, y left, z up). A rotation matrix ``R``
 maps body-frame vectors into the world frame. Euler angles are the vehicle sequence
@@ -14,6 +15,8 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+
+from cosim.models.mbs.jit import njit
 
 
 def rot_x(a: float) -> np.ndarray:
@@ -44,15 +47,25 @@ def yrp_from_rotation(R: np.ndarray) -> tuple[float, float, float]:
     :func:`rotation_from_yrp`; singular only at roll = +-pi/2). ``R`` may also be a
     sequence of rows."""
     r0, r1, r2 = R.tolist() if isinstance(R, np.ndarray) else R
-    roll = math.asin(max(-1.0, min(1.0, r2[1])))
-    pitch = math.atan2(-r2[0], r2[2])
-    yaw = math.atan2(-r0[1], r1[1])
+    return yrp_from_entries(float(r0[1]), float(r1[1]), float(r2[0]), float(r2[1]),
+                            float(r2[2]))
+
+
+@njit
+def yrp_from_entries(r01: float, r11: float, r20: float, r21: float,
+                     r22: float) -> tuple[float, float, float]:
+    """:func:`yrp_from_rotation` from the five entries ``R[i, j]`` = ``rij`` it depends
+    on (compiled: kernels call it on plain floats)."""
+    roll = math.asin(r21 if -1.0 <= r21 <= 1.0 else (1.0 if r21 > 0.0 else -1.0))
+    pitch = math.atan2(-r20, r22)
+    yaw = math.atan2(-r01, r11)
     return yaw, roll, pitch
 
 
+@njit
 def yrp_rates(yaw: float, roll: float, wx: float, wy: float, wz: float) -> tuple[float, ...]:
     """Time derivatives (yaw_rate, roll_rate, pitch_rate) in rad/s from the angular
-    velocity (wx, wy, wz) in rad/s expressed in the world frame."""
+    velocity (wx, wy, wz) in rad/s expressed in the world frame (compiled)."""
     cy, sy = math.cos(yaw), math.sin(yaw)
     roll_rate = wx * cy + wy * sy
     pitch_rate = (-wx * sy + wy * cy) / math.cos(roll)
@@ -70,31 +83,41 @@ def quat_wxyz_from_rows(r0: Sequence[float], r1: Sequence[float], r2: Sequence[f
                         ) -> tuple[float, float, float, float]:
     """:func:`quat_wxyz_from_rotation` from the matrix rows as float sequences (only
     the first three entries of each row are read)."""
-    m00, m11, m22 = r0[0], r1[1], r2[2]
+    return quat_wxyz_from_entries(float(r0[0]), float(r0[1]), float(r0[2]), float(r1[0]),
+                                  float(r1[1]), float(r1[2]), float(r2[0]), float(r2[1]),
+                                  float(r2[2]))
+
+
+@njit
+def quat_wxyz_from_entries(m00: float, m01: float, m02: float, m10: float, m11: float,
+                           m12: float, m20: float, m21: float,
+                           m22: float) -> tuple[float, float, float, float]:
+    """:func:`quat_wxyz_from_rotation` from the nine entries ``R[i, j]`` = ``mij``
+    (compiled: kernels call it on plain floats)."""
     tr = m00 + m11 + m22
     if tr > 0.0:
         s = 2.0 * math.sqrt(tr + 1.0)
         w = 0.25 * s
-        x = (r2[1] - r1[2]) / s
-        y = (r0[2] - r2[0]) / s
-        z = (r1[0] - r0[1]) / s
+        x = (m21 - m12) / s
+        y = (m02 - m20) / s
+        z = (m10 - m01) / s
     elif m00 > m11 and m00 > m22:
         s = 2.0 * math.sqrt(1.0 + m00 - m11 - m22)
-        w = (r2[1] - r1[2]) / s
+        w = (m21 - m12) / s
         x = 0.25 * s
-        y = (r0[1] + r1[0]) / s
-        z = (r0[2] + r2[0]) / s
+        y = (m01 + m10) / s
+        z = (m02 + m20) / s
     elif m11 > m22:
         s = 2.0 * math.sqrt(1.0 + m11 - m00 - m22)
-        w = (r0[2] - r2[0]) / s
-        x = (r0[1] + r1[0]) / s
+        w = (m02 - m20) / s
+        x = (m01 + m10) / s
         y = 0.25 * s
-        z = (r1[2] + r2[1]) / s
+        z = (m12 + m21) / s
     else:
         s = 2.0 * math.sqrt(1.0 + m22 - m00 - m11)
-        w = (r1[0] - r0[1]) / s
-        x = (r0[2] + r2[0]) / s
-        y = (r1[2] + r2[1]) / s
+        w = (m10 - m01) / s
+        x = (m02 + m20) / s
+        y = (m12 + m21) / s
         z = 0.25 * s
     if w < 0.0:
         w, x, y, z = -w, -x, -y, -z
