@@ -29,11 +29,12 @@ a carcass spring of stiffness ``C F_z / sigma``. With ``sigma = 0`` the slip is 
 directly (regularised below ``v_min``).
 
 Two implementations of the same equations: :func:`evaluate` takes world-frame vectors
-(the reference, used by the tests); :func:`wheel_frame_evaluator` builds the model's hot
-path, which works in the wheel joint frame (spin axis = local y, so the cross products
-with it collapse) with the tyre's constants bound once, and returns the wrench on the
-wheel directly in the frame Pinocchio wants it (``test_motorcycle_tyre.py`` checks the
-two against each other).
+(the reference, used by the tests); :func:`wheel_frame` is the model's hot path, a
+compiled kernel that works in the wheel joint frame (spin axis = local y, so the cross
+products with it collapse) on the tyre's constants packed once (:func:`tyre_constants`)
+and writes the wrench on the wheel directly in the frame Pinocchio wants it
+(``test_motorcycle_tyre_frames.py`` checks the two against each other through
+:func:`wheel_frame_evaluator`).
 """
 
 from __future__ import annotations
@@ -41,6 +42,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
+import numpy as np
+
+from cosim.models.mbs.jit import njit
 from cosim.models.motorcycle.params import Tyre
 
 MODELS = ("magic", "linear", "none")
@@ -182,122 +186,220 @@ def evaluate(t: Tyre, c: tuple, a: tuple, vc: tuple, w: tuple, h: float, n: tupl
     return res
 
 
+#: model codes in the packed constants (index in :data:`MODELS`)
+MAGIC, LINEAR, NONE = 0.0, 1.0, 2.0
+
+# Packed tyre constants (:func:`tyre_constants`), indices into the float64 array
+(C_RC, C_RHO, C_K, C_C, C_SIG_Y, C_SIG_X, C_V_MIN, C_MODEL, C_ALPHA, C_GAMMA, C_KAPPA, C_MU,
+ C_CY, C_EY, C_CX, C_EX, C_BY, C_BG, C_BX, C_TRAIL, C_TWIST, C_ROLL) = range(22)
+N_CONSTANTS = 22
+
+# One evaluation's results (:func:`wheel_frame`), indices into its float64 row: contact
+# point (m, world; 3), forces_contact (F_x, F_y, F_z) (N, contact frame; 3), du (m/s; 2),
+# u (m; 2), delta (m), gamma (rad), V_x (m/s), V_sx (m/s)
+R_CONTACT, R_FORCES, R_DU, R_U, R_DELTA, R_GAMMA, R_V_X, R_V_SX = 0, 3, 6, 8, 10, 11, 12, 13
+N_RESULTS = 14
+
+
+def tyre_constants(t: Tyre) -> np.ndarray:
+    """The constants of ``t`` packed for :func:`wheel_frame` (float64, indices ``C_*``):
+    geometry, carcass, slip stiffnesses and Magic-Formula factors, with the B factors
+    of the Magic Formula precomputed."""
+    if t.model not in MODELS:
+        raise ValueError(f"tyre model {t.model!r} not in {MODELS}")
+    c = np.zeros(N_CONSTANTS)
+    c[C_RC], c[C_RHO] = t.radius - t.crown_radius, t.crown_radius
+    c[C_K], c[C_C] = t.k_radial, t.c_radial
+    c[C_SIG_Y], c[C_SIG_X], c[C_V_MIN] = t.relaxation_length, t.relaxation_length_x, t.v_min
+    c[C_MODEL] = MODELS.index(t.model)
+    c[C_ALPHA], c[C_GAMMA], c[C_KAPPA], c[C_MU] = t.C_alpha, t.C_gamma, t.C_kappa, t.mu
+    c[C_CY], c[C_EY], c[C_CX], c[C_EX] = t.C_y, t.E_y, t.C_x, t.E_x
+    c[C_BY] = t.C_alpha / (t.C_y * t.mu)
+    c[C_BG] = t.C_gamma / (t.C_y * t.mu)
+    c[C_BX] = t.C_kappa / (t.C_x * t.mu)
+    c[C_TRAIL], c[C_TWIST], c[C_ROLL] = t.trail_pneumatic, t.C_twist, t.rolling_resistance
+    return c
+
+
+@njit
+def wheel_frame(T: np.ndarray, frame: np.ndarray, vel: np.ndarray, road: np.ndarray,
+                u_x: float, u_y: float, h_step: float, res: np.ndarray,
+                wrench: np.ndarray) -> None:
+    """The tyre equations of :func:`evaluate` in the wheel joint frame (compiled).
+
+    ``T`` the tyre's packed constants (:func:`tyre_constants`); ``frame`` the wheel
+    frame's placement as Pinocchio stores it (12 floats: rotation body -> world
+    column-major, then the origin = wheel centre (m, world)); ``vel`` its spatial
+    velocity (linear (m/s) at the centre, angular (rad/s), both wheel axes); ``road``
+    (h, n_x, n_y, n_z): road height (m) and unit normal (world); ``u_x``, ``u_y``,
+    ``h_step`` as in :func:`evaluate`. Writes the results into ``res`` (indices
+    ``R_*``; ``contact`` in world coordinates) and the wrench on the wheel (force (N),
+    moment about the wheel centre (N m), wheel axes) into ``wrench``. The spin axis is
+    the local y axis, so the cross products with it collapse."""
+    rc, rho, k_rad, c_rad = T[C_RC], T[C_RHO], T[C_K], T[C_C]
+    sig_y, sig_x, v_min = T[C_SIG_Y], T[C_SIG_X], T[C_V_MIN]
+    a00, a10, a20, a01, a11, a21, a02, a12, a22 = (frame[0], frame[1], frame[2], frame[3],
+                                                   frame[4], frame[5], frame[6], frame[7],
+                                                   frame[8])
+    cx, cy, cz = frame[9], frame[10], frame[11]
+    h, nwx, nwy, nwz = road[0], road[1], road[2], road[3]
+    # road normal in wheel axes (R^T n); the spin axis is (0, 1, 0)
+    if nwx == 0.0 and nwy == 0.0 and nwz == 1.0:  # level road: the same, exactly
+        nx, ny, nz = a20, a21, a22
+    else:
+        nx = a00 * nwx + a10 * nwy + a20 * nwz
+        ny = a01 * nwx + a11 * nwy + a21 * nwz
+        nz = a02 * nwx + a12 * nwy + a22 * nwz
+    # d = unit(ny a - n) = (-nx, 0, -nz) / dn; x_c = unit(a x n) = (nz, 0, -nx) / dn
+    dn = math.sqrt(nx * nx + nz * nz)
+    xx, xz = nz / dn, -nx / dn
+    # lowest point of the torus relative to the centre: rc d - rho n
+    px, py, pz = -rc * nx / dn - rho * nx, -rho * ny, -rc * nz / dn - rho * nz
+    # signed height above the road plane (world z of the point against h)
+    s = nwz * (cz + a20 * px + a21 * py + a22 * pz - h)
+    gam = math.asin(ny if -1.0 <= ny <= 1.0 else (1.0 if ny > 0.0 else -1.0))
+    # contact point on the road, relative to the centre (wheel axes) and world
+    rx, ry, rz = px - s * nx, py - s * ny, pz - s * nz
+    res[R_CONTACT] = cx + a00 * rx + a01 * ry + a02 * rz
+    res[R_CONTACT + 1] = cy + a10 * rx + a11 * ry + a12 * rz
+    res[R_CONTACT + 2] = cz + a20 * rx + a21 * ry + a22 * rz
+    # y_c = n x x_c
+    yx, yy, yz = ny * xz, nz * xx - nx * xz, -ny * xx
+    vx, vy, vz, wx, wy, wz = vel[0], vel[1], vel[2], vel[3], vel[4], vel[5]
+    vpx = vx + wy * rz - wz * ry
+    vpy = vy + wz * rx - wx * rz
+    vpz = vz + wx * ry - wy * rx
+    V_x = vx * xx + vz * xz
+    V_sx = vpx * xx + vpz * xz
+    V_sy = vpx * yx + vpy * yy + vpz * yz
+    delta = -s
+    res[R_GAMMA], res[R_V_X], res[R_V_SX], res[R_DELTA] = gam, V_x, V_sx, delta
+    absV = abs(V_x)
+    Vr = absV if absV > v_min else v_min
+    if delta > 0.0:
+        du_y = -V_sy - Vr * u_y / sig_y if sig_y > 0.0 else 0.0
+        du_x = -V_sx - Vr * u_x / sig_x if sig_x > 0.0 else 0.0
+    else:
+        du_y = -Vr * u_y / sig_y if sig_y > 0.0 else 0.0
+        du_x = -Vr * u_x / sig_x if sig_x > 0.0 else 0.0
+    res[R_DU], res[R_DU + 1] = du_x, du_y
+    if h_step > 0.0:
+        u_x += h_step * du_x
+        u_y += h_step * du_y
+    res[R_U], res[R_U + 1] = u_x, u_y
+    if delta <= 0.0:
+        res[R_FORCES] = res[R_FORCES + 1] = res[R_FORCES + 2] = 0.0
+        for k in range(6):
+            wrench[k] = 0.0
+        return
+    Fz = k_rad * delta - c_rad * (vpx * nx + vpy * ny + vpz * nz)
+    if Fz < 0.0:
+        Fz = 0.0
+    Fx = Fy = Mz = 0.0
+    model = T[C_MODEL]
+    if model != NONE and Fz > 0.0:
+        C_alpha, mu = T[C_ALPHA], T[C_MU]
+        alpha = u_y / sig_y if sig_y > 0.0 else -V_sy / Vr
+        kappa = u_x / sig_x if sig_x > 0.0 else -V_sx / Vr
+        if model == LINEAR:
+            Fy = Fz * (C_alpha * alpha - T[C_GAMMA] * gam)
+            Fx = Fz * T[C_KAPPA] * kappa
+        else:
+            D = mu * Fz
+            E_y, E_x = T[C_EY], T[C_EX]
+            bx = T[C_BY] * alpha
+            Fy = D * math.sin(T[C_CY] * (math.atan(bx - E_y * (bx - math.atan(bx)))
+                                         - math.atan(T[C_BG] * gam)))
+            bx = T[C_BX] * kappa
+            Fx = D * math.sin(T[C_CX] * math.atan(bx - E_x * (bx - math.atan(bx))))
+            F2 = Fx * Fx + Fy * Fy
+            if F2 > D * D:
+                r = D / math.sqrt(F2)
+                Fx *= r
+                Fy *= r
+        trail, C_twist = T[C_TRAIL], T[C_TWIST]
+        if trail:
+            ka = C_alpha * alpha / mu
+            Mz -= trail * Fz * C_alpha * alpha / (1.0 + ka * ka)
+        if C_twist:
+            Mz -= C_twist * Fz * gam
+    res[R_FORCES], res[R_FORCES + 1], res[R_FORCES + 2] = Fx, Fy, Fz
+    Fwx = Fx * xx + Fy * yx + Fz * nx
+    Fwy = Fy * yy + Fz * ny
+    Fwz = Fx * xz + Fy * yz + Fz * nz
+    Mx = ry * Fwz - rz * Fwy + Mz * nx
+    My = rz * Fwx - rx * Fwz + Mz * ny
+    Mzw = rx * Fwy - ry * Fwx + Mz * nz
+    roll_res = T[C_ROLL]
+    if roll_res:
+        My -= roll_res * Fz * math.sqrt(rx * rx + ry * ry + rz * rz) * math.tanh(V_x / v_min)
+    wrench[0], wrench[1], wrench[2], wrench[3], wrench[4], wrench[5] = Fwx, Fwy, Fwz, Mx, My, Mzw
+
+
+class TyreOutputs:
+    """Read-only view of one :func:`wheel_frame` result row: the attributes of
+    :class:`TyreResult` except ``F`` and ``M`` (tuples and floats, read from the row at
+    access, so the view follows later evaluations into the same row)."""
+
+    __slots__ = ("row",)
+
+    def __init__(self, row: np.ndarray) -> None:
+        self.row = row
+
+    @property
+    def contact(self) -> tuple[float, float, float]:
+        return tuple(self.row[R_CONTACT:R_CONTACT + 3].tolist())
+
+    @property
+    def forces_contact(self) -> tuple[float, float, float]:
+        return tuple(self.row[R_FORCES:R_FORCES + 3].tolist())
+
+    @property
+    def du(self) -> tuple[float, float]:
+        return tuple(self.row[R_DU:R_DU + 2].tolist())
+
+    @property
+    def u(self) -> tuple[float, float]:
+        return tuple(self.row[R_U:R_U + 2].tolist())
+
+    @property
+    def delta(self) -> float:
+        return self.row.item(R_DELTA)
+
+    @property
+    def gamma(self) -> float:
+        return self.row.item(R_GAMMA)
+
+    @property
+    def V_x(self) -> float:
+        return self.row.item(R_V_X)
+
+    @property
+    def V_sx(self) -> float:
+        return self.row.item(R_V_SX)
+
+
 #: signature of the wheel-frame evaluator, see :func:`wheel_frame_evaluator`
-WheelFrameEvaluator = Callable[..., tuple[TyreResult, tuple[float, ...]]]
+WheelFrameEvaluator = Callable[..., tuple[TyreOutputs, tuple[float, ...]]]
 
 
 def wheel_frame_evaluator(t: Tyre) -> WheelFrameEvaluator:
-    """The tyre equations of :func:`evaluate` in the wheel joint frame, constants bound.
+    """:func:`wheel_frame` for tyre ``t`` on plain floats (tests and one-off uses; the
+    model calls the kernel on its arrays).
 
     Returns ``f(Rc, c, vl, h, n, u_x, u_y, h_step) -> (res, wrench)`` with ``Rc`` the
     wheel frame's rotation (body -> world) as 9 floats in column-major order, ``c`` its
-    origin = wheel centre (m, world), ``vl`` its spatial velocity (linear (m/s) at the
-    centre, angular (rad/s), both wheel axes), ``h``, ``n`` road height (m) and unit
-    normal (world), ``u_x``, ``u_y``, ``h_step`` as in :func:`evaluate`. ``wrench`` is
-    (force (N), moment about the wheel centre (N m)) on the wheel in wheel axes;
-    ``res`` carries the same outputs as :func:`evaluate` except ``F`` and ``M``
-    (``contact`` is in world coordinates)."""
-    if t.model not in MODELS:
-        raise ValueError(f"tyre model {t.model!r} not in {MODELS}")
-    rc = t.radius - t.crown_radius
-    rho = t.crown_radius
-    k_rad, c_rad = t.k_radial, t.c_radial
-    sig_y, sig_x, v_min = t.relaxation_length, t.relaxation_length_x, t.v_min
-    model = t.model
-    C_alpha, C_gamma, C_kappa, mu = t.C_alpha, t.C_gamma, t.C_kappa, t.mu
-    C_y, E_y, C_x, E_x = t.C_y, t.E_y, t.C_x, t.E_x
-    By = C_alpha / (C_y * mu)
-    Bg = C_gamma / (C_y * mu)
-    Bx = C_kappa / (C_x * mu)
-    trail, C_twist, roll_res = t.trail_pneumatic, t.C_twist, t.rolling_resistance
-    sqrt, asin, atan, sin, tanh = math.sqrt, math.asin, math.atan, math.sin, math.tanh
+    origin = wheel centre (m, world), ``vl`` its spatial velocity (6 floats), ``h``,
+    ``n`` road height (m) and unit normal (world), ``u_x``, ``u_y``, ``h_step`` as in
+    :func:`evaluate`; ``wrench`` is a 6-tuple and ``res`` a :class:`TyreOutputs`."""
+    T = tyre_constants(t)
 
     def f(Rc: tuple, c: tuple, vl: tuple, h: float, n: tuple, u_x: float, u_y: float,
-          h_step: float = 0.0) -> tuple[TyreResult, tuple[float, ...]]:
-        a00, a10, a20, a01, a11, a21, a02, a12, a22 = Rc
-        nwx, nwy, nwz = n
-        # road normal in wheel axes (R^T n); the spin axis is (0, 1, 0)
-        if nwx == 0.0 and nwy == 0.0 and nwz == 1.0:  # level road: the same, exactly
-            nx, ny, nz = a20, a21, a22
-        else:
-            nx = a00 * nwx + a10 * nwy + a20 * nwz
-            ny = a01 * nwx + a11 * nwy + a21 * nwz
-            nz = a02 * nwx + a12 * nwy + a22 * nwz
-        # d = unit(ny a - n) = (-nx, 0, -nz) / dn; x_c = unit(a x n) = (nz, 0, -nx) / dn
-        dn = sqrt(nx * nx + nz * nz)
-        xx, xz = nz / dn, -nx / dn
-        # lowest point of the torus relative to the centre: rc d - rho n
-        px, py, pz = -rc * nx / dn - rho * nx, -rho * ny, -rc * nz / dn - rho * nz
-        # signed height above the road plane (world z of the point against h)
-        s = nwz * (c[2] + a20 * px + a21 * py + a22 * pz - h)
-        res = TyreResult()
-        res.gamma = gam = asin(ny if -1.0 <= ny <= 1.0 else (1.0 if ny > 0.0 else -1.0))
-        # contact point on the road, relative to the centre (wheel axes) and world
-        rx, ry, rz = px - s * nx, py - s * ny, pz - s * nz
-        res.contact = (c[0] + a00 * rx + a01 * ry + a02 * rz,
-                       c[1] + a10 * rx + a11 * ry + a12 * rz,
-                       c[2] + a20 * rx + a21 * ry + a22 * rz)
-        # y_c = n x x_c
-        yx, yy, yz = ny * xz, nz * xx - nx * xz, -ny * xx
-        vx, vy, vz, wx, wy, wz = vl
-        vpx = vx + wy * rz - wz * ry
-        vpy = vy + wz * rx - wx * rz
-        vpz = vz + wx * ry - wy * rx
-        res.V_x = V_x = vx * xx + vz * xz
-        res.V_sx = V_sx = vpx * xx + vpz * xz
-        V_sy = vpx * yx + vpy * yy + vpz * yz
-        res.delta = delta = -s
-        absV = abs(V_x)
-        Vr = absV if absV > v_min else v_min
-        if delta > 0.0:
-            du_y = -V_sy - Vr * u_y / sig_y if sig_y > 0.0 else 0.0
-            du_x = -V_sx - Vr * u_x / sig_x if sig_x > 0.0 else 0.0
-        else:
-            du_y = -Vr * u_y / sig_y if sig_y > 0.0 else 0.0
-            du_x = -Vr * u_x / sig_x if sig_x > 0.0 else 0.0
-        res.du = (du_x, du_y)
-        if h_step > 0.0:
-            u_x += h_step * du_x
-            u_y += h_step * du_y
-        res.u = (u_x, u_y)
-        if delta <= 0.0:
-            res.forces_contact = (0.0, 0.0, 0.0)
-            return res, (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        Fz = k_rad * delta - c_rad * (vpx * nx + vpy * ny + vpz * nz)
-        if Fz < 0.0:
-            Fz = 0.0
-        Fx = Fy = Mz = 0.0
-        if model != "none" and Fz > 0.0:
-            alpha = u_y / sig_y if sig_y > 0.0 else -V_sy / Vr
-            kappa = u_x / sig_x if sig_x > 0.0 else -V_sx / Vr
-            if model == "linear":
-                Fy = Fz * (C_alpha * alpha - C_gamma * gam)
-                Fx = Fz * C_kappa * kappa
-            else:
-                D = mu * Fz
-                bx = By * alpha
-                Fy = D * sin(C_y * (atan(bx - E_y * (bx - atan(bx))) - atan(Bg * gam)))
-                bx = Bx * kappa
-                Fx = D * sin(C_x * atan(bx - E_x * (bx - atan(bx))))
-                F2 = Fx * Fx + Fy * Fy
-                if F2 > D * D:
-                    r = D / sqrt(F2)
-                    Fx *= r
-                    Fy *= r
-            if trail:
-                ka = C_alpha * alpha / mu
-                Mz -= trail * Fz * C_alpha * alpha / (1.0 + ka * ka)
-            if C_twist:
-                Mz -= C_twist * Fz * gam
-        res.forces_contact = (Fx, Fy, Fz)
-        Fwx = Fx * xx + Fy * yx + Fz * nx
-        Fwy = Fy * yy + Fz * ny
-        Fwz = Fx * xz + Fy * yz + Fz * nz
-        Mx = ry * Fwz - rz * Fwy + Mz * nx
-        My = rz * Fwx - rx * Fwz + Mz * ny
-        Mzw = rx * Fwy - ry * Fwx + Mz * nz
-        if roll_res:
-            My -= roll_res * Fz * sqrt(rx * rx + ry * ry + rz * rz) * tanh(V_x / v_min)
-        return res, (Fwx, Fwy, Fwz, Mx, My, Mzw)
+          h_step: float = 0.0) -> tuple[TyreOutputs, tuple[float, ...]]:
+        res, wrench = np.zeros(N_RESULTS), np.zeros(6)
+        wheel_frame(T, np.array((*Rc, *c), dtype=float), np.array(vl, dtype=float),
+                    np.array((h, *n), dtype=float), float(u_x), float(u_y), float(h_step),
+                    res, wrench)
+        return TyreOutputs(res), tuple(wrench.tolist())
 
     return f
