@@ -15,9 +15,11 @@ outputs out. The exact variable list is docs/interfaces.md (``OUTPUTS``/``INPUTS
 FMU state (``--handle-state``) includes the mechanical state (q, v, tyre deflections).
 
 Speed: ``get_real``/``set_real`` are overridden with cached plans per list of value
-references (an ``itemgetter`` over the output list, a slice of the input buffer;
-pythonfmu's generic path costs about 1-3 us per variable); the energy and the port
-kinematics are evaluated only when one of their outputs is read after a step.
+references (an ``itemgetter`` over the output list; a ``struct`` write of a run of
+inputs straight into the model's input array, which the kernels read, so ``doStep``
+copies no inputs; pythonfmu's generic path costs about 1-3 us per variable); the energy
+and the port kinematics are evaluated only when one of their outputs is read after a
+step.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from __future__ import annotations
 import struct
 from operator import itemgetter
 
+import numpy as np
 import yaml
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, String
 
@@ -42,9 +45,6 @@ from cosim.models.motorcycle.model import MotorcycleModel
 from cosim.models.motorcycle.params import load_parameters
 
 REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin", "numba"]
-
-_ROAD = struct.Struct("8d")  # road inputs -> MotorcycleData.road (2x4)
-_PORTS = struct.Struct("30d")  # port inputs -> MotorcycleData.port_wrench (5x6)
 
 REAL_PARAMS = {
     "v0": ("m/s", "initial forward speed (steady straight running)", 0.0),
@@ -67,11 +67,14 @@ class Motorcycle(Fmi2Slave):
         self.method = "euler"
         self.substeps = 1
         self._par = {k: v[2] for k, v in REAL_PARAMS.items()}
-        self._in = [v[2] for v in INPUTS.values()]
+        #: the inputs in INPUTS order; after the model is built, the model's own input
+        #: array (``MotorcycleData.inputs``)
+        self._in = np.array([v[2] for v in INPUTS.values()], dtype=float)
+        self._in_mv = memoryview(self._in)
         self._out = [0.0] * len(OUTPUTS)
         self._stale_energy = self._stale_ports = True
         self._get_plans: dict[tuple, tuple | None] = {}
-        self._set_plans: dict[tuple, slice | list | None] = {}
+        self._set_plans: dict[tuple, tuple | list | None] = {}
         self._model = None
         self._data = None
         par, fixed = Fmi2Causality.parameter, Fmi2Variability.fixed
@@ -95,7 +98,7 @@ class Motorcycle(Fmi2Slave):
         for k, (name, (unit, desc, _)) in enumerate(INPUTS.items()):
             var = RealU(name, unit=unit, causality=Fmi2Causality.input, description=desc,
                         variability=Fmi2Variability.continuous,
-                        getter=lambda k=k: self._in[k],
+                        getter=lambda k=k: self._in.item(k),
                         setter=lambda v, k=k: self._in.__setitem__(k, v))
             self.register_variable(var, nested=False)
             self._in_index[var.value_reference] = k
@@ -109,9 +112,9 @@ class Motorcycle(Fmi2Slave):
     # -- fast variable access ----------------------------------------------------------
     # get_real/set_real resolve a list of value references once into a plan (cached by
     # the tuple of references; masters ask for the same lists every step): a list slice
-    # or an itemgetter over the output list, a slice or index list into the input
-    # buffer. Anything else (parameters, unknown references) takes pythonfmu's generic
-    # path.
+    # or an itemgetter over the output list; a struct write at an offset (a run of
+    # inputs) or an index list into the input array. Anything else (parameters, unknown
+    # references) takes pythonfmu's generic path.
     def _refresh(self, i: int) -> None:
         if i == I_ENERGY and self._stale_energy and self._data is not None:
             # the step's output evaluation left the kinematics of the state in the data
@@ -162,7 +165,7 @@ class Motorcycle(Fmi2Slave):
             return None
         ii = [idx[vr] for vr in key]
         if ii == list(range(ii[0], ii[0] + len(ii))):
-            return slice(ii[0], ii[0] + len(ii))
+            return struct.Struct(f"{len(ii)}d"), 8 * ii[0]
         return ii
 
     def set_real(self, vrs, values):
@@ -175,21 +178,13 @@ class Motorcycle(Fmi2Slave):
                 self._set_plans.clear()
         if plan is None:
             super().set_real(vrs, values)
-        elif type(plan) is slice:
-            self._in[plan] = values
+        elif type(plan) is tuple:
+            run, offset = plan
+            run.pack_into(self._in_mv, offset, *values)
         else:
-            buf = self._in
+            buf = self._in_mv
             for i, value in zip(plan, values, strict=True):
                 buf[i] = value
-
-    def _apply_inputs(self) -> None:
-        d, b = self._data, self._in
-        d.drive_torque, d.brake_front, d.brake_rear, d.steer_torque = b[0:4]
-        _ROAD.pack_into(self._road_mv, 0, *b[4:12])
-        ports = b[12:42]
-        if self._ports_nonzero or any(ports):
-            _PORTS.pack_into(self._ports_mv, 0, *ports)
-            self._ports_nonzero = any(ports)
 
     def enter_initialization_mode(self):
         """Build the model from the parameters (set before this point), so that the
@@ -201,7 +196,7 @@ class Motorcycle(Fmi2Slave):
     def exit_initialization_mode(self):
         if self._parameter_values() != self._built_with:  # FMI 2 allows setting them here
             self._build()
-        self._apply_inputs_and_outputs()
+        self._refresh_outputs()
 
     def _parameter_values(self) -> tuple:
         return (self.parameter_set, self.lumped_rider, self.overrides, self.method,
@@ -217,20 +212,20 @@ class Motorcycle(Fmi2Slave):
         p = self._par
         self._hold = initial_state(self._model, self._data, p["v0"], p["x0"], p["y0"],
                                    p["heading0"], p["roll0"])
-        self._road_mv = memoryview(self._data.road)
-        self._ports_mv = memoryview(self._data.port_wrench)
-        self._ports_nonzero = True
+        # the inputs set so far move into the model's input array, which they then
+        # live in (set_real writes there; the step reads them from there)
+        self._data.inputs[:] = self._in
+        self._in = self._data.inputs
+        self._in_mv = memoryview(self._in)
         self._outputs = OutputEvaluator(self._model)
-        self._apply_inputs_and_outputs()
+        self._refresh_outputs()
 
-    def _apply_inputs_and_outputs(self):
-        """Inputs into the model, then every output at the current state."""
-        self._apply_inputs()
+    def _refresh_outputs(self):
+        """Every output at the current state."""
         self._out = self._outputs(self._data, fresh=False)
         self._stale_energy = self._stale_ports = False
 
     def do_step(self, current_time, step_size):
-        self._apply_inputs()
         self._model.step(self._data, step_size)
         self._out[:N_CORE] = self._outputs.core(self._data)
         self._stale_energy = self._stale_ports = True

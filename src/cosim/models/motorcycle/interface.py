@@ -13,20 +13,10 @@ import math
 
 import numpy as np
 
-from cosim.models.mbs.spatial import (
-    quat_wxyz_from_rows,
-    rotation_from_yrp,
-)
+from cosim.models.mbs.spatial import rotation_from_yrp
+from cosim.models.motorcycle import kernels as kn
 from cosim.models.motorcycle.linear import q_from_coords, steady_straight
-from cosim.models.motorcycle.model import (
-    _F3,
-    _F6,
-    _F9,
-    PORTS,
-    STEER_PORTS,
-    MotorcycleData,
-    MotorcycleModel,
-)
+from cosim.models.motorcycle.model import PORTS, MotorcycleData, MotorcycleModel
 
 _PORT_OUT = (
     [(f"r_{a}", "m", f"port point position, world {a}") for a in "xyz"]
@@ -115,56 +105,34 @@ def apply_input(d: MotorcycleData, name: str, value: float) -> None:
 N_CORE = 13 + 2 * 6
 I_ENERGY = N_CORE
 I_PORTS = N_CORE + 1
+# the kernels' workspace holds the inputs and outputs in these orders
+assert N_CORE == kn.N_CORE and len(OUTPUTS) - I_PORTS == kn.N_PORT_OUT
+assert len(INPUTS) == kn.N_INPUTS and list(INPUTS).index("road_front.z") == kn.W_ROAD
+assert list(INPUTS).index(f"{PORTS[0]}.F_x") == kn.W_PORTS
 
 
 class OutputEvaluator:
     """Computes :data:`OUTPUTS` for one model. Groups: the core outputs (vehicle state,
     tyres) always, ``energy_total`` and the port kinematics on request
     (:meth:`energy`, :meth:`ports`), since they cost time and not every run reads them.
+    The core outputs come with every kinematics evaluation (kernel
+    :func:`.kernels.wheels_and_outputs`), the port kinematics from
+    :func:`.kernels.port_outputs`.
     """
 
     def __init__(self, model: MotorcycleModel) -> None:
         self.model = model
-        #: per port in PORTS (= OUTPUTS) order: (body index 0 main / 1 steering, point
-        #: (m) in that body's joint frame)
-        self._port_points = [(1, tuple((model.port_local[p] - model.steer_origin).tolist()))
-                             if p in STEER_PORTS else (0, tuple(model.port_local[p].tolist()))
-                             for p in PORTS]
         self.order = list(OUTPUTS)
 
     def core(self, d: MotorcycleData, fresh: bool = True) -> list[float]:
         """The first :data:`N_CORE` outputs; ``fresh`` re-evaluates kinematics and tyres
-        at the current state (otherwise the last evaluation is used)."""
+        at the current state (otherwise those of the last evaluation are returned)."""
         m = self.model
         if fresh:
             # evaluate as the first substep of the next semi-implicit Euler step will
             # (carcass advanced by one step), so that step can reuse this evaluation
             m._kinematics(d, d.q, d.v, d.z, m.last_h if m.method == "euler" else 0.0)
-        # main frame rotation, column-major; inline yrp_from_rotation and yrp_rates
-        # (mbs.spatial) on plain floats
-        a00, a10, a20, a01, a11, a21, a02, a12, a22 = _F9.unpack_from(d.Rc_mv[m.j_main])
-        roll = math.asin(a21 if -1.0 <= a21 <= 1.0 else (1.0 if a21 > 0.0 else -1.0))
-        pitch = math.atan2(-a20, a22)
-        yaw = math.atan2(-a01, a11)
-        vl = d.v.tolist()
-        wx, wy, wz = vl[3], vl[4], vl[5]
-        Wx = a00 * wx + a01 * wy + a02 * wz
-        Wy = a10 * wx + a11 * wy + a12 * wz
-        Wz = a20 * wx + a21 * wy + a22 * wz
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        pitch_rate = (-Wx * sy + Wy * cy) / math.cos(roll)
-        q = d.q
-        p = m.params
-        sf, sr = p.front_suspension.sag, p.rear_suspension.sag
-        if m.iq_fork >= 0:
-            sf += q.item(m.iq_fork)
-        if m.iq_sa >= 0:
-            sr += m.L_swingarm * q.item(m.iq_sa)
-        rf, rr = d.tyres
-        return [*rr.contact, yaw, roll, pitch, Wx * cy + Wy * sy,
-                Wz - pitch_rate * math.sin(roll), q.item(m.iq_steer), vl[m.iv_steer],
-                rr.V_x, sf, sr, *rf.forces_contact, *rf.contact, *rr.forces_contact,
-                *rr.contact]
+        return d.W[kn.W_CORE:kn.W_CORE + N_CORE].tolist()
 
     def energy(self, d: MotorcycleData, kinematics_current: bool = False) -> float:
         """``energy_total`` (J) at the last evaluated state (``kinematics_current``: see
@@ -176,28 +144,8 @@ class OutputEvaluator:
         orientation q (w, x, y, z, body -> world), point velocity v (m/s, world), angular
         velocity w (rad/s, world)), from the last kinematics evaluation."""
         m = self.model
-        bodies = []
-        for j in (m.j_main, m.j_steer):
-            a00, a10, a20, a01, a11, a21, a02, a12, a22 = R = _F9.unpack_from(d.Rc_mv[j])
-            vl = _F6.unpack_from(d.v_mv[j])
-            wx, wy, wz = vl[3], vl[4], vl[5]
-            quat = quat_wxyz_from_rows((a00, a01, a02), (a10, a11, a12), (a20, a21, a22))
-            w = (a00 * wx + a01 * wy + a02 * wz, a10 * wx + a11 * wy + a12 * wz,
-                 a20 * wx + a21 * wy + a22 * wz)
-            bodies.append((R, _F3.unpack_from(d.t_mv[j]), vl, quat, w))
-        out: list[float] = []
-        for k, (px, py, pz) in self._port_points:
-            R, (tx, ty, tz), (vx, vy, vz, wx, wy, wz), quat, w = bodies[k]
-            a00, a10, a20, a01, a11, a21, a02, a12, a22 = R
-            # velocity of the port point, body axes: v + w x p
-            ux, uy, uz = vx + wy * pz - wz * py, vy + wz * px - wx * pz, vz + wx * py - wy * px
-            out += (a00 * px + a01 * py + a02 * pz + tx, a10 * px + a11 * py + a12 * pz + ty,
-                    a20 * px + a21 * py + a22 * pz + tz)
-            out += quat
-            out += (a00 * ux + a01 * uy + a02 * uz, a10 * ux + a11 * uy + a12 * uz,
-                    a20 * ux + a21 * uy + a22 * uz)
-            out += w
-        return out
+        kn.port_outputs(m.K, m.J, d.oMi, d.vJ, d.W)
+        return d.W[kn.W_PORT_OUT:kn.W_PORT_OUT + kn.N_PORT_OUT].tolist()
 
     def __call__(self, d: MotorcycleData, fresh: bool = True) -> list[float]:
         """All output values in :data:`OUTPUTS` order."""

@@ -28,7 +28,9 @@ Generalized forces: suspension springs/dampers on their joints, steering damper 
 steer torque on the steering joint, drive and brake torques on the wheel joints (their
 reactions act on the parent bodies, so drive torque reacts on the swingarm). Tyre
 forces, aerodynamic forces and rider port wrenches enter ABA as external forces in the
-local joint frames.
+local joint frames. The per-step laws (tyres, wrenches, joint torques, outputs) are
+compiled kernels (:mod:`.kernels`) working on views of the Pinocchio data; Pinocchio
+does the forward kinematics, ABA and the configuration update.
 """
 
 from __future__ import annotations
@@ -46,15 +48,14 @@ from cosim.models.mbs.builder import add_joint, attach_body
 from cosim.models.mbs.forces import SpringDamper
 from cosim.models.mbs.integrators import get_stepper
 from cosim.models.mbs.spatial import inertia_matrix
+from cosim.models.motorcycle import kernels as kn
 from cosim.models.motorcycle import tyre as tyre_mod
 from cosim.models.motorcycle.params import Body, MotorcycleParams
 
 log = logging.getLogger(__name__)
 
-#: plain-float reads and writes of the Pinocchio buffers (``struct`` on memoryviews is
-#: several times cheaper than ``tolist`` or slice assignment for 3-9 floats)
-_F3, _F4, _F6, _F8, _F9 = (struct.Struct(f"{n}d") for n in (3, 4, 6, 8, 9))
-_F30 = struct.Struct("30d")
+#: the road inputs as plain floats (the step's kinematics-cache check)
+_F8 = struct.Struct("8d")
 
 PORTS = ("saddle", "grip_left", "grip_right", "peg_left", "peg_right")
 #: ports on the steering assembly (the others are on the main frame)
@@ -111,6 +112,22 @@ def static_design(p: MotorcycleParams) -> StaticDesign:
     return StaticDesign(m, com, Nf, Nr, spring_f, spring_r, pre_f, pre_r)
 
 
+def _joint_rows(first: np.ndarray, n: int, width: int, addresses: list[int]) -> np.ndarray:
+    """An (n, width) float64 view of Pinocchio's per-joint storage starting at ``first``
+    (a numpy view of joint 0's block), after checking that joint j's block really
+    starts ``j * width`` floats later (``addresses``: the data address of each joint's
+    block); a different layout raises instead of reading wrong memory."""
+    base = first.__array_interface__["data"][0]
+    if addresses != [base + 8 * width * j for j in range(n)]:
+        raise RuntimeError("Pinocchio data layout is not contiguous per joint as expected")
+    return np.lib.stride_tricks.as_strided(first, shape=(n, width),
+                                           strides=(8 * width, 8), writeable=True)
+
+
+def _address(a: np.ndarray) -> int:
+    return a.__array_interface__["data"][0]
+
+
 class MotorcycleData:
     """Mutable state, inputs and workspace of one motorcycle instance.
 
@@ -120,9 +137,11 @@ class MotorcycleData:
     ``brake_rear`` (N m, magnitudes), ``steer_torque`` (N m, about the steering axis,
     positive turning left), ``road`` (2x4: front, rear rows of road height (m) and unit
     normal, world), ``port_wrench`` (5x6: force (N) and torque (N m) per port in
-    :data:`PORTS` order, world frame, applied by the rider to the motorcycle). ``road``
-    and ``port_wrench`` are read as raw float64 buffers: write into them in place. The
-    Euler step updates ``v`` and ``z`` in place.
+    :data:`PORTS` order, world frame, applied by the rider to the motorcycle). All
+    inputs live in ``inputs`` (42 floats in ``interface.INPUTS`` order), a view of the
+    kernels' workspace ``W`` (:mod:`.kernels`); ``road`` and ``port_wrench`` are views
+    of it (assigning to them copies in place). The Euler step updates ``v`` and ``z``
+    in place.
     """
 
     def __init__(self, model: MotorcycleModel) -> None:
@@ -130,14 +149,13 @@ class MotorcycleData:
         self.q = model.q_design.copy()
         self.v = np.zeros(model.nv)
         self.z = np.zeros(4)
-        self.drive_torque = 0.0
-        self.brake_front = 0.0
-        self.brake_rear = 0.0
-        self.steer_torque = 0.0
-        self.road = np.array([[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 1.0]])
-        self.port_wrench = np.zeros((5, 6))
-        self.body_wrench_set = True
-        self.steer_wrench_set = True
+        #: the kernels' workspace: inputs, tyre results, outputs, joint torques
+        self.W = np.zeros(kn.W_TAU + model.nv)
+        self.inputs = self.W[:kn.N_INPUTS]
+        self._road = self.W[kn.W_ROAD:kn.W_ROAD + 8].reshape(2, 4)
+        self._road[:, 3] = 1.0  # flat road: normal (0, 0, 1)
+        self._port_wrench = self.W[kn.W_PORTS:kn.W_PORTS + 30].reshape(5, 6)
+        self.road_mv = memoryview(self.W)[kn.W_ROAD:kn.W_ROAD + 8]
         #: the v and z arrays last checked to be writable float64 C arrays (the Euler
         #: step updates them in place)
         self.checked_v: np.ndarray | None = None
@@ -145,34 +163,69 @@ class MotorcycleData:
         #: (h_step, road) when kinematics and tyres are already evaluated at the current
         #: state (by the output evaluation); :meth:`MotorcycleModel.step` then reuses them
         self.kin_cache: tuple | None = None
-        self.tau = np.zeros(model.nv)
+        #: generalized forces of the force elements and inputs (nv), view of ``W``
+        self.tau = self.W[kn.W_TAU:]
         #: workspace: the configuration increment of an Euler step (nv)
         self.dq = np.zeros(model.nv)
         self.fext = pin.StdVec_Force()
         for _ in range(model.pin_model.njoints):
             self.fext.append(pin.Force.Zero())
-        # Writable numpy views into the Pinocchio data (updated in place by every
-        # forwardKinematics / aba) and into the external forces: the hot path reads and
-        # writes through them instead of creating SE3/Motion/Force objects. The
-        # vectors are allocated once, so the views stay valid.
-        pd = self.pin_data
-        joints = range(model.pin_model.njoints)
-        #: rotation (3x3, body -> world) and origin (3, world) of each joint frame
-        self.R_view = [pd.oMi[j].rotation for j in joints]
-        self.t_view = [pd.oMi[j].translation for j in joints]
+        # Writable numpy views of the Pinocchio data (updated in place by every
+        # forwardKinematics / aba) and of the external forces, one row per joint, for
+        # the kernels. The vectors are allocated once, so the views stay valid.
+        pd, nj = self.pin_data, model.pin_model.njoints
+        joints = range(nj)
+        #: placement of each joint frame: rotation (body -> world, column-major), origin
+        #: (m, world)
+        self.oMi = _joint_rows(pd.oMi[0].rotation, nj, 12,
+                               [_address(pd.oMi[j].rotation) for j in joints])
+        if [_address(pd.oMi[j].translation) for j in joints] != [
+                _address(self.oMi[j]) + 72 for j in joints]:
+            raise RuntimeError("Pinocchio SE3 layout is not (rotation, translation)")
         #: spatial velocity (linear, angular) of each joint frame, local axes
-        self.v_view = [pd.v[j].vector for j in joints]
+        self.vJ = _joint_rows(pd.v[0].vector, nj, 6, [_address(pd.v[j].vector) for j in joints])
         #: external wrench (force, torque about the joint origin), local axes
-        self.f_view = [self.fext[j].vector for j in joints]
-        # the same buffers as memoryviews for struct reads/writes; the rotation through
-        # its transpose (Eigen stores column-major), so it reads as R column by column
-        self.Rc_mv = [memoryview(R.T) for R in self.R_view]
-        self.t_mv = [memoryview(t) for t in self.t_view]
-        self.v_mv = [memoryview(x) for x in self.v_view]
-        self.f_mv = [memoryview(f) for f in self.f_view]
-        self.tau_mv = memoryview(self.tau)
+        self.fext_rows = _joint_rows(self.fext[0].vector, nj, 6,
+                                     [_address(self.fext[j].vector) for j in joints])
+        #: views of the two tyre result rows (front, rear)
+        self.tyre_views = [tyre_mod.TyreOutputs(self.W[r:r + tyre_mod.N_RESULTS])
+                           for r in (kn.W_TYRES, kn.W_TYRES + tyre_mod.N_RESULTS)]
         #: last tyre evaluations (front, rear), refreshed by every right-hand side call
-        self.tyres: list[tyre_mod.TyreResult] = []
+        #: (empty before the first)
+        self.tyres: list[tyre_mod.TyreOutputs] = []
+
+    def _scalar_input(k: int, doc: str) -> property:  # noqa: N805 (property factory)
+        def get(self: MotorcycleData) -> float:
+            return self.W.item(k)
+
+        def put(self: MotorcycleData, value: float) -> None:
+            self.W[k] = value
+
+        return property(get, put, doc=doc)
+
+    drive_torque = _scalar_input(kn.W_DRIVE, "rear wheel drive torque (N m)")
+    brake_front = _scalar_input(kn.W_BRAKE_FRONT, "front brake torque magnitude (N m)")
+    brake_rear = _scalar_input(kn.W_BRAKE_REAR, "rear brake torque magnitude (N m)")
+    steer_torque = _scalar_input(kn.W_STEER_TORQUE, "torque about the steering axis (N m)")
+    del _scalar_input
+
+    @property
+    def road(self) -> np.ndarray:
+        """Road height (m) and unit normal (world) at the front and rear contact (2x4)."""
+        return self._road
+
+    @road.setter
+    def road(self, value: np.ndarray) -> None:
+        self._road[...] = value
+
+    @property
+    def port_wrench(self) -> np.ndarray:
+        """Rider wrenches on the ports (5x6: force (N), torque (N m), world)."""
+        return self._port_wrench
+
+    @port_wrench.setter
+    def port_wrench(self, value: np.ndarray) -> None:
+        self._port_wrench[...] = value
 
 
 class MotorcycleModel:
@@ -201,24 +254,10 @@ class MotorcycleModel:
         self.steering_damper = p.steering_damper  # N m s/rad
         lam = p.geometry.caster
         self.steer_axis = np.array([-math.sin(lam), 0.0, math.cos(lam)])
-        #: the tyre equations in the wheel frames, constants bound (hot path)
-        self.tyre_front = tyre_mod.wheel_frame_evaluator(p.front_tyre)
-        self.tyre_rear = tyre_mod.wheel_frame_evaluator(p.rear_tyre)
-        self._tau_struct = struct.Struct(f"{self.nv}d")
-        ae = p.aero
-        #: (pressure centre (m, main frame), rho / 2, CdA, ClA), None without aerodynamics
-        self._aero = ((*ae.centre, 0.5 * ae.rho, ae.CdA, ae.ClA) if ae.CdA or ae.ClA
-                      else None)
-        self._sag_front, self._sag_rear = fs.sag, rs.sag
         self.port_local = {name: np.asarray(getattr(p.ports, name), float) for name in PORTS}
-        self.port_rows_main = [i for i, n in enumerate(PORTS) if n not in STEER_PORTS]
-        self.port_rows_steer = [i for i, n in enumerate(PORTS) if n in STEER_PORTS]
-        #: (offset in the flattened port_wrench, local point (m)) of the ports on each
-        #: body, plain floats
-        self._ports_main = [(6 * i, *self.port_local[PORTS[i]].tolist())
-                            for i in self.port_rows_main]
-        self._ports_steer = [(6 * i, *(self.port_local[PORTS[i]] - self.steer_origin).tolist())
-                             for i in self.port_rows_steer]
+        #: the kernels' constants (float, integer), see :mod:`.kernels`
+        self.K, self.J = kn.model_constants(self, PORTS, STEER_PORTS)
+        self._warm_up()
         log.debug("motorcycle %s: nq=%d nv=%d", p.name, self.nq, self.nv)
 
     # construction ---------------------------------------------------------------------
@@ -286,6 +325,13 @@ class MotorcycleModel:
         """A fresh :class:`MotorcycleData` at the design configuration, at rest."""
         return MotorcycleData(self)
 
+    def _warm_up(self) -> None:
+        """Call every kernel once on a scratch instance, so that they are compiled (or
+        loaded from numba's cache) at model construction, not in the first step."""
+        d = self.create_data()
+        self.kinematics(d, d.q, d.v, d.z, 1e-3)
+        kn.port_outputs(self.K, self.J, d.oMi, d.vJ, d.W)
+
     # force elements --------------------------------------------------------------------
     def travels(self, q: np.ndarray, v: np.ndarray) -> tuple[float, float, float, float]:
         """(travel_front, travel_rear, rate_front, rate_rear): suspension travels (m,
@@ -300,135 +346,35 @@ class MotorcycleModel:
             vr = self.L_swingarm * float(v[self.iv_sa])
         return sf, sr, vf, vr
 
-    def _joint_torques(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """Generalized forces of the force elements and inputs (nv), into ``d.tau``."""
-        tau = [0.0] * self.nv
-        vl = v.tolist()
-        if self.iv_fork >= 0:
-            sf = self._sag_front + q.item(self.iq_fork)
-            tau[self.iv_fork] = -self.spring_front.force(sf, vl[self.iv_fork])
-        if self.iv_sa >= 0:
-            L = self.L_swingarm
-            sr = self._sag_rear + L * q.item(self.iq_sa)
-            tau[self.iv_sa] = -L * self.spring_rear.force(sr, L * vl[self.iv_sa])
-        tau[self.iv_steer] = d.steer_torque - self.steering_damper * vl[self.iv_steer]
-        if d.drive_torque or d.brake_rear:
-            tau[self.iv_rw] = d.drive_torque - d.brake_rear * math.tanh(vl[self.iv_rw] / 0.5)
-        if d.brake_front:
-            tau[self.iv_fw] = -d.brake_front * math.tanh(vl[self.iv_fw] / 0.5)
-        self._tau_struct.pack_into(d.tau_mv, 0, *tau)
-        return d.tau
-
-    def _body_wrenches(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray) -> None:
-        """Aerodynamic and rider port wrenches on the main frame and steering joints
-        (local joint frames, about the joint origins)."""
-        pw = _F30.unpack_from(d.port_wrench)
-        has_ports = any(pw)
-        aero = self._aero
-        jm, js = self.j_main, self.j_steer
-        if not (aero or has_ports):
-            if d.body_wrench_set:
-                _F6.pack_into(d.f_mv[jm], 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-                _F6.pack_into(d.f_mv[js], 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-                d.body_wrench_set = False
-            return
-        d.body_wrench_set = True
-        w6 = (0.0,) * 6
-        if aero:
-            rx, ry, rz, half_rho, CdA, ClA = aero
-            vx, vy, vz, wx, wy, wz = _F6.unpack_from(v)
-            # velocity of the pressure centre, main-frame axes
-            ux, uy, uz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx
-            sp = math.sqrt(ux * ux + uy * uy + uz * uz)
-            kd = half_rho * sp * CdA
-            kl = half_rho * sp * sp * ClA
-            # world z in main-frame axes: last row of R(q), from the quaternion (xyzw)
-            qx, qy, qz, qw = _F4.unpack_from(q, 24)
-            ez0 = 2.0 * (qx * qz - qw * qy)
-            ez1 = 2.0 * (qy * qz + qw * qx)
-            ez2 = 1.0 - 2.0 * (qx * qx + qy * qy)
-            fx, fy, fz = -kd * ux + kl * ez0, -kd * uy + kl * ez1, -kd * uz + kl * ez2
-            w6 = (fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx)
-        if has_ports:
-            w6 = self._port_wrench_local(pw, _F9.unpack_from(d.Rc_mv[jm]), self._ports_main,
-                                         w6)
-            _F6.pack_into(d.f_mv[js], 0, *self._port_wrench_local(
-                pw, _F9.unpack_from(d.Rc_mv[js]), self._ports_steer, (0.0,) * 6))
-        elif d.steer_wrench_set:
-            _F6.pack_into(d.f_mv[js], 0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-        d.steer_wrench_set = has_ports
-        _F6.pack_into(d.f_mv[jm], 0, *w6)
-
-    @staticmethod
-    def _port_wrench_local(pw: tuple, Rc: tuple, ports: list, w0: tuple) -> tuple[float, ...]:
-        """``w0`` plus the sum of the port wrenches (``pw``: the 5x6 port inputs
-        flattened; world force (N) and torque (N m) per port) of ``ports`` ((offset in
-        ``pw``, local point (m)) pairs) on one joint frame with rotation ``Rc``
-        (column-major 9 floats), as one local wrench about the joint origin."""
-        a00, a10, a20, a01, a11, a21, a02, a12, a22 = Rc
-        Fx, Fy, Fz, cx, cy, cz = w0
-        Tx = Ty = Tz = 0.0
-        for k, px, py, pz in ports:
-            fx, fy, fz, tx, ty, tz = pw[k:k + 6]
-            Tx += tx
-            Ty += ty
-            Tz += tz
-            # R^T f, then p x (R^T f)
-            lx = a00 * fx + a10 * fy + a20 * fz
-            ly = a01 * fx + a11 * fy + a21 * fz
-            lz = a02 * fx + a12 * fy + a22 * fz
-            Fx += lx
-            Fy += ly
-            Fz += lz
-            cx += py * lz - pz * ly
-            cy += pz * lx - px * lz
-            cz += px * ly - py * lx
-        return (Fx, Fy, Fz,
-                a00 * Tx + a10 * Ty + a20 * Tz + cx,
-                a01 * Tx + a11 * Ty + a21 * Tz + cy,
-                a02 * Tx + a12 * Ty + a22 * Tz + cz)
-
     def kinematics(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray,
                    z: np.ndarray, h_step: float = 0.0, wrenches: bool = True) -> np.ndarray:
         """Forward kinematics, tyre evaluation and external wrenches at (q, v, z);
-        returns dz/dt. Fills ``d.fext`` and ``d.tyres``. With ``h_step`` > 0 the carcass
+        returns dz/dt. Fills ``d.fext``, ``d.tyres`` and the core outputs (kernel
+        :func:`.kernels.wheels_and_outputs`). With ``h_step`` > 0 the carcass
         deflections are advanced first (see :func:`tyre.evaluate`); read them from
         ``d.tyres[i].u``. ``wrenches=False`` skips the aerodynamic and port wrenches
-        (outputs only need the tyres; :meth:`step` always recomputes the wrenches)."""
+        (outputs only need the tyres; :meth:`step` always recomputes the wrenches);
+        with them, ``d.tau`` holds the joint torques at (q, v) too."""
         self._kinematics(d, q, v, z, h_step)
         if wrenches:
-            self._body_wrenches(d, q, v)
-        rf, rr = d.tyres
-        return np.array(rf.du + rr.du)
+            kn.generalized_forces(self.K, self.J, d.oMi, q, v, z, d.fext_rows, d.W, False)
+        return d.W[kn.W_DZ:kn.W_DZ + 4].copy()
 
     def _kinematics(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray, z: np.ndarray,
                     h_step: float) -> None:
-        """:meth:`kinematics` without the body wrenches and dz/dt. Per wheel: its
-        frame's rotation, origin and velocity read from the Pinocchio data (struct on
-        memoryviews, plain floats), the wheel-frame tyre evaluator, the wrench written
-        into ``d.fext``."""
+        """:meth:`kinematics` without the body wrenches and dz/dt: Pinocchio's forward
+        kinematics, then the tyres and core outputs kernel on its data."""
         pin.forwardKinematics(self.pin_model, d.pin_data, q, v)
-        uxf, uyf, uxr, uyr = _F4.unpack_from(z)
-        road = _F8.unpack_from(d.road)
-        d.kin_cache = (h_step, road)
-        Rc, t, vv, f = d.Rc_mv, d.t_mv, d.v_mv, d.f_mv
-        j = self.j_fw
-        rf, w = self.tyre_front(_F9.unpack_from(Rc[j]), _F3.unpack_from(t[j]),
-                                _F6.unpack_from(vv[j]), road[0], road[1:4], uxf, uyf, h_step)
-        _F6.pack_into(f[j], 0, *w)
-        j = self.j_rw
-        rr, w = self.tyre_rear(_F9.unpack_from(Rc[j]), _F3.unpack_from(t[j]),
-                               _F6.unpack_from(vv[j]), road[4], road[5:8], uxr, uyr, h_step)
-        _F6.pack_into(f[j], 0, *w)
-        d.tyres = [rf, rr]
+        kn.wheels_and_outputs(self.K, self.J, d.oMi, d.vJ, d.fext_rows, q, v, z, d.W, h_step)
+        d.kin_cache = (h_step, _F8.unpack_from(d.road_mv))
+        d.tyres = d.tyre_views
 
     def rhs(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray,
             z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(generalized acceleration (nv), dz/dt (4)) at the state (q, v, z) with the
         inputs held in ``d``."""
         zd = self.kinematics(d, q, v, z)
-        tau = self._joint_torques(d, q, v)
-        a = pin.aba(self.pin_model, d.pin_data, q, v, tau, d.fext)
+        a = pin.aba(self.pin_model, d.pin_data, q, v, d.tau, d.fext)
         return a, zd
 
     def step(self, d: MotorcycleData, dt: float) -> None:
@@ -436,7 +382,12 @@ class MotorcycleModel:
 
         'euler' is semi-implicit Euler with the carcass deflections updated, like the
         positions, from the newest velocities; 'rk4' is classical Runge-Kutta on
-        (q, v, z). Euler updates ``d.v`` and ``d.z`` in place (``d.q`` is replaced)."""
+        (q, v, z). Euler updates ``d.v`` and ``d.z`` in place (``d.q`` is replaced).
+
+        An Euler substep: the kinematics and tyres (reused from the output evaluation
+        when that ran at this state, step size and road), the body wrenches and joint
+        torques (one kernel, which also takes over the advanced carcass deflections),
+        ``pin.aba``, ``v += h a`` and ``q (+)= h v`` (``pin.integrate``)."""
         h = dt / self.substeps
         q, v, z = d.q, d.v, d.z
         if self.method == "euler":
@@ -449,14 +400,14 @@ class MotorcycleModel:
                 if z.dtype != np.float64 or not z.flags.c_contiguous or not z.flags.writeable:
                     z = np.array(z, dtype=np.float64)
                 d.checked_z = z
+            K, J, W, oMi, fext_rows, tau, fext = self.K, self.J, d.W, d.oMi, d.fext_rows, \
+                d.tau, d.fext
+            forces = kn.generalized_forces
             for i in range(self.substeps):
-                if not (i == 0 and d.kin_cache == (h, _F8.unpack_from(d.road))):
+                if not (i == 0 and d.kin_cache == (h, _F8.unpack_from(d.road_mv))):
                     self._kinematics(d, q, v, z, h)
-                self._body_wrenches(d, q, v)  # the port and aero inputs may have changed
-                rf, rr = d.tyres
-                _F4.pack_into(z, 0, *rf.u, *rr.u)
-                tau = self._joint_torques(d, q, v)
-                v = daxpy(pin.aba(pm, pd, q, v, tau, d.fext), v, a=h)  # v += h a, in place
+                forces(K, J, oMi, q, v, z, fext_rows, W, True)
+                v = daxpy(pin.aba(pm, pd, q, v, tau, fext), v, a=h)  # v += h a, in place
                 # q (+)= h v, with h v formed in a buffer by BLAS (two calls on 11 floats
                 # cost half a numpy ufunc call)
                 q = pin.integrate(pm, q, dscal(h, dcopy(v, d.dq)))

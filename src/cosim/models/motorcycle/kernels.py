@@ -1,0 +1,302 @@
+"""The motorcycle's compiled per-step laws: tyres and core outputs, body wrenches and
+joint torques, port kinematics.
+
+Three kernels (``cosim.models.mbs.jit.njit``) on preallocated float64 arrays:
+
+* :func:`wheels_and_outputs`: after ``pinocchio.forwardKinematics``, both tyres
+  (:func:`cosim.models.motorcycle.tyre.wheel_frame`) with their wrenches into the
+  external forces, dz/dt, and the core outputs (vehicle state, tyres);
+* :func:`generalized_forces`: aerodynamic and rider port wrenches on the main frame and
+  the steering assembly, joint torques of the springs, dampers and inputs, and (Euler
+  step) the carcass deflections advanced by the last tyre evaluation;
+* :func:`port_outputs`: position, orientation, velocity and angular velocity of the
+  five ports.
+
+Their arguments: ``K`` and ``J`` the model's float and integer constants
+(:func:`model_constants`, packed once at model build), ``oMi`` (njoints x 12: rotation
+body -> world column-major, origin (m, world)) and ``vJ`` (njoints x 6: linear (m/s) and
+angular (rad/s) velocity of each joint frame, local axes), views of the Pinocchio data;
+``fext`` (njoints x 6: force (N), torque about the joint origin (N m), local axes), a
+view of the external forces handed to ``pinocchio.aba``; the state ``q``, ``v``, ``z``;
+``W`` the instance's workspace (layout ``W_*`` below: inputs, results, outputs,
+generalized forces). The laws are those of the Python code they replaced, operation for
+operation; ``tests/unit/test_motorcycle_kernels.py`` checks them against a
+straightforward numpy evaluation.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from cosim.models.mbs.forces import spring_damper_force
+from cosim.models.mbs.jit import njit
+from cosim.models.mbs.spatial import quat_wxyz_from_entries, yrp_from_entries, yrp_rates
+from cosim.models.motorcycle.tyre import (
+    N_CONSTANTS,
+    N_RESULTS,
+    R_CONTACT,
+    R_DU,
+    R_FORCES,
+    R_U,
+    R_V_X,
+    tyre_constants,
+    wheel_frame,
+)
+
+if TYPE_CHECKING:
+    from cosim.models.motorcycle.model import MotorcycleModel
+
+# -- float constants K ------------------------------------------------------------------
+#: packed tyre constants, front and rear (``tyre.C_*`` within each block)
+K_TYRE_FRONT, K_TYRE_REAR = 0, N_CONSTANTS
+#: suspension spring-dampers (k, c, preload, s_max, k_stop, c_stop) front and rear
+K_SPRING_FRONT = 2 * N_CONSTANTS
+K_SPRING_REAR = K_SPRING_FRONT + 6
+#: design sags (m), swingarm length (m), steering damper (N m s/rad)
+K_SAG_FRONT = K_SPRING_REAR + 6
+K_SAG_REAR = K_SAG_FRONT + 1
+K_L_SWINGARM = K_SAG_FRONT + 2
+K_STEER_DAMPER = K_SAG_FRONT + 3
+#: aerodynamics: pressure centre (m, main frame; 3), rho / 2, CdA, ClA, on (1.0) / off
+K_AERO = K_SAG_FRONT + 4
+K_AERO_ON = K_AERO + 6
+#: port points (m) in their body's joint frame, 5 x 3 in ``model.PORTS`` order
+K_PORTS = K_AERO_ON + 1
+N_K = K_PORTS + 15
+
+# -- integer constants J ----------------------------------------------------------------
+#: joint indices; configuration / velocity indices (-1: locked suspension, no joint)
+(J_MAIN, J_STEER, J_RW, J_FW, J_IQ_FORK, J_IV_FORK, J_IQ_SA, J_IV_SA, J_IQ_STEER, J_IV_STEER,
+ J_IV_RW, J_IV_FW, J_NV) = range(13)
+#: body of each port (0 main frame, 1 steering assembly), 5 in ``model.PORTS`` order
+J_PORT_BODY = 13
+N_J = J_PORT_BODY + 5
+
+# -- workspace W of one instance --------------------------------------------------------
+#: inputs in ``interface.INPUTS`` order: drive torque, front and rear brake, steer
+#: torque (N m); road front, rear (height (m), unit normal (world)); port wrenches
+#: (5 x 6: force (N), torque (N m), world)
+W_DRIVE, W_BRAKE_FRONT, W_BRAKE_REAR, W_STEER_TORQUE = 0, 1, 2, 3
+W_ROAD, W_PORTS = 4, 12
+N_INPUTS = 42
+#: tyre results, front then rear (``tyre.R_*`` within each row)
+W_TYRES = N_INPUTS
+#: dz/dt of the last tyre evaluation (du_x, du_y front, then rear; m/s)
+W_DZ = W_TYRES + 2 * N_RESULTS
+#: core outputs (``interface.OUTPUTS`` order, the first N_CORE)
+W_CORE = W_DZ + 4
+N_CORE = 25
+#: port outputs (5 x 13: r (m), q (w, x, y, z), v (m/s), w (rad/s), world)
+W_PORT_OUT = W_CORE + N_CORE
+N_PORT_OUT = 65
+#: generalized forces of the force elements and inputs (nv)
+W_TAU = W_PORT_OUT + N_PORT_OUT
+
+
+def model_constants(model: MotorcycleModel, ports: tuple[str, ...],
+                    steer_ports: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """(K, J): the float64 and int64 constants of ``model`` for the kernels."""
+    p = model.params
+    K = np.zeros(N_K)
+    K[K_TYRE_FRONT:K_TYRE_FRONT + N_CONSTANTS] = tyre_constants(p.front_tyre)
+    K[K_TYRE_REAR:K_TYRE_REAR + N_CONSTANTS] = tyre_constants(p.rear_tyre)
+    K[K_SPRING_FRONT:K_SPRING_FRONT + 6] = model.spring_front.constants()
+    K[K_SPRING_REAR:K_SPRING_REAR + 6] = model.spring_rear.constants()
+    K[K_SAG_FRONT] = p.front_suspension.sag
+    K[K_SAG_REAR] = p.rear_suspension.sag
+    K[K_L_SWINGARM] = model.L_swingarm
+    K[K_STEER_DAMPER] = model.steering_damper
+    ae = p.aero
+    K[K_AERO:K_AERO + 6] = (*ae.centre, 0.5 * ae.rho, ae.CdA, ae.ClA)
+    K[K_AERO_ON] = 1.0 if (ae.CdA or ae.ClA) else 0.0
+    J = np.zeros(N_J, dtype=np.int64)
+    J[:N_J - 5] = (model.j_main, model.j_steer, model.j_rw, model.j_fw, model.iq_fork,
+                   model.iv_fork, model.iq_sa, model.iv_sa, model.iq_steer, model.iv_steer,
+                   model.iv_rw, model.iv_fw, model.nv)
+    for i, name in enumerate(ports):
+        on_steer = name in steer_ports
+        point = model.port_local[name] - (model.steer_origin if on_steer else 0.0)
+        K[K_PORTS + 3 * i:K_PORTS + 3 * i + 3] = point
+        J[J_PORT_BODY + i] = 1 if on_steer else 0
+    return K, J
+
+
+@njit
+def wheels_and_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.ndarray,
+                       fext: np.ndarray, q: np.ndarray, v: np.ndarray, z: np.ndarray,
+                       W: np.ndarray, h_step: float) -> None:
+    """Both tyres at the forward kinematics in ``oMi``, ``vJ`` with the carcass
+    deflections ``z`` (advanced by ``h_step`` (s) first, see ``tyre.evaluate``): results
+    into ``W`` (tyre rows, dz/dt), wrenches into the wheel rows of ``fext``; then the
+    core outputs of the state (q, v) into ``W[W_CORE:]``."""
+    jf, jr = J[J_FW], J[J_RW]
+    rf, rr = W_TYRES, W_TYRES + N_RESULTS
+    wheel_frame(K[K_TYRE_FRONT:K_TYRE_FRONT + N_CONSTANTS], oMi[jf], vJ[jf],
+                W[W_ROAD:W_ROAD + 4], z[0], z[1], h_step, W[rf:rf + N_RESULTS], fext[jf])
+    wheel_frame(K[K_TYRE_REAR:K_TYRE_REAR + N_CONSTANTS], oMi[jr], vJ[jr],
+                W[W_ROAD + 4:W_ROAD + 8], z[2], z[3], h_step, W[rr:rr + N_RESULTS], fext[jr])
+    W[W_DZ], W[W_DZ + 1] = W[rf + R_DU], W[rf + R_DU + 1]
+    W[W_DZ + 2], W[W_DZ + 3] = W[rr + R_DU], W[rr + R_DU + 1]
+    # core outputs: main frame angles and rates (mbs.spatial conventions)
+    R = oMi[J[J_MAIN]]
+    a00, a10, a20, a01, a11, a21, a02, a12, a22 = (R[0], R[1], R[2], R[3], R[4], R[5], R[6],
+                                                   R[7], R[8])
+    yaw, roll, pitch = yrp_from_entries(a01, a11, a20, a21, a22)
+    wx, wy, wz = v[3], v[4], v[5]
+    Wx = a00 * wx + a01 * wy + a02 * wz
+    Wy = a10 * wx + a11 * wy + a12 * wz
+    Wz = a20 * wx + a21 * wy + a22 * wz
+    yaw_rate, roll_rate, _ = yrp_rates(yaw, roll, Wx, Wy, Wz)
+    sf, sr = K[K_SAG_FRONT], K[K_SAG_REAR]
+    if J[J_IQ_FORK] >= 0:
+        sf += q[J[J_IQ_FORK]]
+    if J[J_IQ_SA] >= 0:
+        sr += K[K_L_SWINGARM] * q[J[J_IQ_SA]]
+    o = W_CORE
+    W[o + 3], W[o + 4], W[o + 5], W[o + 6], W[o + 7] = yaw, roll, pitch, roll_rate, yaw_rate
+    W[o + 8], W[o + 9] = q[J[J_IQ_STEER]], v[J[J_IV_STEER]]
+    W[o + 10], W[o + 11], W[o + 12] = W[rr + R_V_X], sf, sr
+    for k in range(3):
+        W[o + k] = W[rr + R_CONTACT + k]
+        W[o + 13 + k] = W[rf + R_FORCES + k]
+        W[o + 16 + k] = W[rf + R_CONTACT + k]
+        W[o + 19 + k] = W[rr + R_FORCES + k]
+        W[o + 22 + k] = W[rr + R_CONTACT + k]
+
+
+@njit
+def _port_wrench_local(K: np.ndarray, J: np.ndarray, W: np.ndarray, R: np.ndarray, body: int,
+                       w0: np.ndarray) -> None:
+    """``w0`` (6: force, torque about the joint origin, local axes) plus the port
+    wrenches (world, from ``W``) of the ports on ``body`` (0 main, 1 steering), as one
+    local wrench about the origin of the joint frame with placement ``R`` (a row of
+    ``oMi``); in place."""
+    a00, a10, a20, a01, a11, a21, a02, a12, a22 = (R[0], R[1], R[2], R[3], R[4], R[5], R[6],
+                                                   R[7], R[8])
+    Fx, Fy, Fz, cx, cy, cz = w0[0], w0[1], w0[2], w0[3], w0[4], w0[5]
+    Tx = Ty = Tz = 0.0
+    for i in range(5):
+        if J[J_PORT_BODY + i] != body:
+            continue
+        k = W_PORTS + 6 * i
+        fx, fy, fz, tx, ty, tz = W[k], W[k + 1], W[k + 2], W[k + 3], W[k + 4], W[k + 5]
+        px, py, pz = K[K_PORTS + 3 * i], K[K_PORTS + 3 * i + 1], K[K_PORTS + 3 * i + 2]
+        Tx += tx
+        Ty += ty
+        Tz += tz
+        # R^T f, then p x (R^T f)
+        lx = a00 * fx + a10 * fy + a20 * fz
+        ly = a01 * fx + a11 * fy + a21 * fz
+        lz = a02 * fx + a12 * fy + a22 * fz
+        Fx += lx
+        Fy += ly
+        Fz += lz
+        cx += py * lz - pz * ly
+        cy += pz * lx - px * lz
+        cz += px * ly - py * lx
+    w0[0], w0[1], w0[2] = Fx, Fy, Fz
+    w0[3] = a00 * Tx + a10 * Ty + a20 * Tz + cx
+    w0[4] = a01 * Tx + a11 * Ty + a21 * Tz + cy
+    w0[5] = a02 * Tx + a12 * Ty + a22 * Tz + cz
+
+
+@njit
+def generalized_forces(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, q: np.ndarray,
+                       v: np.ndarray, z: np.ndarray, fext: np.ndarray, W: np.ndarray,
+                       update_z: bool) -> None:
+    """Aerodynamic and port wrenches into the main-frame and steering rows of ``fext``
+    (rotations from ``oMi``), joint torques at (q, v) with the inputs of ``W`` into
+    ``W[W_TAU:]``; with ``update_z`` the carcass deflections ``z`` take the values the
+    last tyre evaluation used (semi-implicit Euler)."""
+    jm, js = J[J_MAIN], J[J_STEER]
+    wm, ws = fext[jm], fext[js]
+    for k in range(6):
+        wm[k] = ws[k] = 0.0
+    if K[K_AERO_ON] != 0.0:
+        rx, ry, rz = K[K_AERO], K[K_AERO + 1], K[K_AERO + 2]
+        half_rho, CdA, ClA = K[K_AERO + 3], K[K_AERO + 4], K[K_AERO + 5]
+        vx, vy, vz, wx, wy, wz = v[0], v[1], v[2], v[3], v[4], v[5]
+        # velocity of the pressure centre, main-frame axes
+        ux, uy, uz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx
+        sp = math.sqrt(ux * ux + uy * uy + uz * uz)
+        kd = half_rho * sp * CdA
+        kl = half_rho * sp * sp * ClA
+        # world z in main-frame axes: last row of R(q), from the quaternion (xyzw)
+        qx, qy, qz, qw = q[3], q[4], q[5], q[6]
+        ez0 = 2.0 * (qx * qz - qw * qy)
+        ez1 = 2.0 * (qy * qz + qw * qx)
+        ez2 = 1.0 - 2.0 * (qx * qx + qy * qy)
+        fx, fy, fz = -kd * ux + kl * ez0, -kd * uy + kl * ez1, -kd * uz + kl * ez2
+        wm[0], wm[1], wm[2] = fx, fy, fz
+        wm[3], wm[4], wm[5] = ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx
+    has_ports = False
+    for k in range(W_PORTS, W_PORTS + 30):
+        if W[k] != 0.0:
+            has_ports = True
+            break
+    if has_ports:
+        for body in range(2):  # a variable, not a literal: one compiled callee
+            j = jm if body == 0 else js
+            _port_wrench_local(K, J, W, oMi[j], body, fext[j])
+    # joint torques
+    tau = W[W_TAU:W_TAU + J[J_NV]]
+    for k in range(J[J_NV]):
+        tau[k] = 0.0
+    i = J[J_IV_FORK]
+    if i >= 0:
+        o = K_SPRING_FRONT
+        s = K[K_SAG_FRONT] + q[J[J_IQ_FORK]]
+        tau[i] = -spring_damper_force(K[o], K[o + 1], K[o + 2], K[o + 3], K[o + 4], K[o + 5],
+                                      s, v[i])
+    i = J[J_IV_SA]
+    if i >= 0:
+        o = K_SPRING_REAR
+        L = K[K_L_SWINGARM]
+        s = K[K_SAG_REAR] + L * q[J[J_IQ_SA]]
+        tau[i] = -L * spring_damper_force(K[o], K[o + 1], K[o + 2], K[o + 3], K[o + 4],
+                                          K[o + 5], s, L * v[i])
+    i = J[J_IV_STEER]
+    tau[i] = W[W_STEER_TORQUE] - K[K_STEER_DAMPER] * v[i]
+    drive, brake_front, brake_rear = W[W_DRIVE], W[W_BRAKE_FRONT], W[W_BRAKE_REAR]
+    if drive or brake_rear:
+        i = J[J_IV_RW]
+        tau[i] = drive - brake_rear * math.tanh(v[i] / 0.5)
+    if brake_front:
+        i = J[J_IV_FW]
+        tau[i] = -brake_front * math.tanh(v[i] / 0.5)
+    if update_z:
+        z[0], z[1] = W[W_TYRES + R_U], W[W_TYRES + R_U + 1]
+        z[2], z[3] = W[W_TYRES + N_RESULTS + R_U], W[W_TYRES + N_RESULTS + R_U + 1]
+
+
+@njit
+def port_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.ndarray,
+                 W: np.ndarray) -> None:
+    """Kinematics of the five ports from the forward kinematics in ``oMi``, ``vJ`` into
+    ``W[W_PORT_OUT:]`` (13 per port: position (m), orientation quaternion (w, x, y, z,
+    body -> world), point velocity (m/s), angular velocity (rad/s), all world)."""
+    for i in range(5):
+        j = J[J_STEER] if J[J_PORT_BODY + i] == 1 else J[J_MAIN]
+        R, vl = oMi[j], vJ[j]
+        a00, a10, a20, a01, a11, a21, a02, a12, a22 = (R[0], R[1], R[2], R[3], R[4], R[5],
+                                                       R[6], R[7], R[8])
+        tx, ty, tz = R[9], R[10], R[11]
+        vx, vy, vz, wx, wy, wz = vl[0], vl[1], vl[2], vl[3], vl[4], vl[5]
+        px, py, pz = K[K_PORTS + 3 * i], K[K_PORTS + 3 * i + 1], K[K_PORTS + 3 * i + 2]
+        qw, qx, qy, qz = quat_wxyz_from_entries(a00, a01, a02, a10, a11, a12, a20, a21, a22)
+        # velocity of the port point, body axes: v + w x p
+        ux, uy, uz = vx + wy * pz - wz * py, vy + wz * px - wx * pz, vz + wx * py - wy * px
+        o = W_PORT_OUT + 13 * i
+        W[o] = a00 * px + a01 * py + a02 * pz + tx
+        W[o + 1] = a10 * px + a11 * py + a12 * pz + ty
+        W[o + 2] = a20 * px + a21 * py + a22 * pz + tz
+        W[o + 3], W[o + 4], W[o + 5], W[o + 6] = qw, qx, qy, qz
+        W[o + 7] = a00 * ux + a01 * uy + a02 * uz
+        W[o + 8] = a10 * ux + a11 * uy + a12 * uz
+        W[o + 9] = a20 * ux + a21 * uy + a22 * uz
+        W[o + 10] = a00 * wx + a01 * wy + a02 * wz
+        W[o + 11] = a10 * wx + a11 * wy + a12 * wz
+        W[o + 12] = a20 * wx + a21 * wy + a22 * wz
