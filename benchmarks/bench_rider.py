@@ -13,8 +13,9 @@ port outputs or (b) every output read. Two masters:
 Times are CPU time of this process per step (``time.process_time``, the best of five
 consecutive blocks; the machine is shared, wall time is printed beside it), real-time
 factor = 1 ms / CPU time per step. Then where the
-time goes: the model step alone (``RiderBody.step``) split into its parts, the output
-evaluation and the FMI call overhead.
+time goes: the model step alone (``RiderBody.step``) split into its parts (Pinocchio's
+ABA, forward kinematics and integrate; the two compiled kernels of
+``cosim.models.rider.kernels``), the output evaluation and the FMI call overhead.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from cosim.build import FmuSource, build_one
 from cosim.fmu import FmuInstance, ModelInfo
 from cosim.models.rider.body import PortKinematics, RiderBody
 from cosim.models.rider.init import initialise
+from cosim.models.rider.kernels import contact_wrenches, generalised_forces
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -177,8 +179,24 @@ def bench_model(n: int = 500) -> dict[str, float]:
         body.act.set_value[arm] = sv0 + 0.01 * np.sin(2 * np.pi * i * 1e-3)
         body.step(1e-3, moving[i % n])
 
+    act, rm = body.act, body.rm
+
+    def contacts() -> None:
+        contact_wrenches(body._oM, body._vJ, body._fJ, body._cj_idx, body._pts_local,
+                         body._ports, 0.0, body.R_off, body._seat_p, body._grip_p,
+                         body._peg_p, 1e-3, body._anchors, body._anchors_new, body._react)
+
+    def forces() -> None:
+        generalised_forces(body.q, body.v, body._liR, rm.sph_q, rm.sph_dof, rm.ang_q,
+                           rm.ang_dof, rm.dof_v, rm.wob_q, rm.wob_v, body._wob_j,
+                           body._wob_coef, body._wob_exp, body._gains, act.mode,
+                           act.set_value, act.q0, act.torque_in, act.bias, 1e-3,
+                           act.integ.copy(), act.tau, body.tau)
+
     return {
         "step_moving_us": t(step_moving),
+        "contacts_us": t(contacts),
+        "forces_us": t(forces),
         "step_us": t(lambda: body.step(1e-3, ports)),
         "set_ports_us": t(lambda: body.set_port_rows(rows)),
         "accel_us": t(lambda: body._acceleration(1e-3)),
@@ -214,8 +232,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         f"    Pinocchio: ABA {mdl['aba_us']:.0f} us, forward kinematics {mdl['fk_us']:.0f} "
-        f"us, integrate {mdl['integrate_us']:.0f} us; the rest is numpy/Python (contacts, "
-        f"wobbling masses, actuators)"
+        f"us, integrate {mdl['integrate_us']:.0f} us; compiled kernels: contacts "
+        f"{mdl['contacts_us']:.1f} us, joints + wobbling masses {mdl['forces_us']:.1f} us "
+        f"(numba dispatch included); the rest is Python glue"
     )
     best = max(r["rtf"] for r in res)
     print(

@@ -254,10 +254,7 @@ class RiderBody(Fmi2Slave):
 
     def _outputs(self) -> None:
         """Port forces now; the body outputs when first read (``_stale``)."""
-        body = self._body
-        y6 = self._y[:N_PORT_OUT].reshape(len(PORTS), 6)
-        y6[:, :3] = body.port_F
-        y6[:, 3:] = body.port_T
+        self._y[:N_PORT_OUT] = self._body.port_W.reshape(-1)
         self._stale = True
 
     def _body_outputs(self) -> None:

@@ -148,6 +148,7 @@ class RiderBody:
         self._cj = self.rm.contact_joint
         self.port_F = np.zeros((5, 3))  #: N, force on the motorcycle at each port, world
         self.port_T = np.zeros((5, 3))  #: N m, torque on the motorcycle at each port, world
+        self.port_W = np.zeros((5, 6))  #: [port_F, port_T] per port
         self.seat_penetration = 0.0  #: m
 
         self.disturbance = np.zeros(3)  #: N m, lumbus torque (lumbus joint axes)
@@ -364,6 +365,7 @@ class RiderBody:
             W += self._react
         if n > 1:
             W /= n
+        self.port_W = W  #: (5, 6): port_F and port_T side by side (the FMU's output rows)
         self.port_F, self.port_T = W[:, :3], W[:, 3:]
         return self.port_F, self.port_T
 
