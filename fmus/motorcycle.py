@@ -15,11 +15,11 @@ outputs out. The exact variable list is docs/interfaces.md (``OUTPUTS``/``INPUTS
 FMU state (``--handle-state``) includes the mechanical state (q, v, tyre deflections).
 
 Speed: ``get_real``/``set_real`` are overridden with cached plans per list of value
-references (an ``itemgetter`` over the output list; a ``struct`` write of a run of
-inputs straight into the model's input array, which the kernels read, so ``doStep``
-copies no inputs; pythonfmu's generic path costs about 1-3 us per variable); the energy
-and the port kinematics are evaluated only when one of their outputs is read after a
-step.
+references: a slice or ``itemgetter`` read of the model's output array and a ``struct``
+write of a run of inputs into its input array (the kernels read and write those arrays
+directly, so ``doStep`` copies neither inputs nor outputs; pythonfmu's generic path
+costs about 1-3 us per variable); the energy and the port kinematics are evaluated only
+when one of their outputs is read after a step.
 """
 
 from __future__ import annotations
@@ -71,7 +71,10 @@ class Motorcycle(Fmi2Slave):
         #: array (``MotorcycleData.inputs``)
         self._in = np.array([v[2] for v in INPUTS.values()], dtype=float)
         self._in_mv = memoryview(self._in)
-        self._out = [0.0] * len(OUTPUTS)
+        #: the outputs in OUTPUTS order; after the model is built, a view of the model's
+        #: output array (``OutputEvaluator.values``)
+        self._out = np.zeros(len(OUTPUTS))
+        self._out_mv = memoryview(self._out)
         self._stale_energy = self._stale_ports = True
         self._get_plans: dict[tuple, tuple | None] = {}
         self._set_plans: dict[tuple, tuple | list | None] = {}
@@ -111,32 +114,36 @@ class Motorcycle(Fmi2Slave):
 
     # -- fast variable access ----------------------------------------------------------
     # get_real/set_real resolve a list of value references once into a plan (cached by
-    # the tuple of references; masters ask for the same lists every step): a list slice
-    # or an itemgetter over the output list; a struct write at an offset (a run of
-    # inputs) or an index list into the input array. Anything else (parameters, unknown
-    # references) takes pythonfmu's generic path.
+    # the tuple of references; masters ask for the same lists every step): a slice or
+    # an itemgetter over (a memoryview of) the output array; a struct write at an offset
+    # (a run of inputs) or an index list into the input array. Anything else
+    # (parameters, unknown references) takes pythonfmu's generic path.
     def _refresh(self, i: int) -> None:
+        # the step's output evaluation left the kinematics of the state in the data;
+        # both write into the output array
         if i == I_ENERGY and self._stale_energy and self._data is not None:
-            # the step's output evaluation left the kinematics of the state in the data
-            self._out[I_ENERGY] = self._outputs.energy(self._data, kinematics_current=True)
+            self._outputs.energy(self._data, kinematics_current=True)
             self._stale_energy = False
         elif i >= I_PORTS and self._stale_ports and self._data is not None:
-            self._out[I_PORTS:] = self._outputs.ports(self._data)
+            self._outputs.update_ports(self._data)
             self._stale_ports = False
 
     def _output(self, i: int) -> float:
         if i >= N_CORE:
             self._refresh(i)
-        return self._out[i]
+        return self._out_mv[i]
 
     def _get_plan(self, key: tuple):
         idx = self._out_index
         if not key or any(vr not in idx for vr in key):
             return None
         ii = [idx[vr] for vr in key]
-        # pick(out) -> list (pythonfmu reads the values back from a list)
-        if ii == list(range(ii[0], ii[0] + len(ii))):  # a run of outputs: a list slice
-            pick = itemgetter(slice(ii[0], ii[0] + len(ii)))
+        # pick(memoryview of the outputs) -> list (pythonfmu reads the values back from
+        # a list)
+        run = slice(ii[0], ii[0] + len(ii))
+        if ii == list(range(run.start, run.stop)):  # a run of outputs: a slice
+            def pick(out, run=run):
+                return out[run].tolist()
         else:
             def pick(out, get=itemgetter(*ii)):
                 return list(get(out))
@@ -157,7 +164,7 @@ class Motorcycle(Fmi2Slave):
             self._refresh(I_ENERGY)
         if ports and self._stale_ports:
             self._refresh(I_PORTS)
-        return pick(self._out)
+        return pick(self._out_mv)
 
     def _set_plan(self, key: tuple):
         idx = self._in_index
@@ -218,16 +225,18 @@ class Motorcycle(Fmi2Slave):
         self._in = self._data.inputs
         self._in_mv = memoryview(self._in)
         self._outputs = OutputEvaluator(self._model)
+        self._out = self._outputs.values(self._data)
+        self._out_mv = memoryview(self._out)
         self._refresh_outputs()
 
     def _refresh_outputs(self):
-        """Every output at the current state."""
-        self._out = self._outputs(self._data, fresh=False)
+        """Every output at the current state (into the output array)."""
+        self._outputs(self._data, fresh=False)
         self._stale_energy = self._stale_ports = False
 
     def do_step(self, current_time, step_size):
         self._model.step(self._data, step_size)
-        self._out[:N_CORE] = self._outputs.core(self._data)
+        self._outputs.update_core(self._data)
         self._stale_energy = self._stale_ports = True
         return True
 
@@ -235,19 +244,17 @@ class Motorcycle(Fmi2Slave):
         state = super()._get_fmu_state()
         d = self._data
         if d is not None:
-            state["_internal"] = [d.q.tolist(), d.v.tolist(), d.z.tolist(), list(self._out)]
+            state["_internal"] = [d.q.tolist(), d.v.tolist(), d.z.tolist(), self._out.tolist()]
         return state
 
     def _set_fmu_state(self, state):
-        import numpy as np
-
         state = dict(state)
         internal = state.pop("_internal", None)
         super()._set_fmu_state(state)
         if internal is not None and self._data is not None:
             q, v, z, out = internal
             self._data.q, self._data.v, self._data.z = np.array(q), np.array(v), np.array(z)
-            self._data.kin_cache = None
-            self._out = list(out)
+            self._data.invalidate_kinematics()
+            self._out[:] = out
             # the saved outputs are complete; the Pinocchio data is not of this state
             self._stale_energy = self._stale_ports = False

@@ -106,7 +106,8 @@ N_CORE = 13 + 2 * 6
 I_ENERGY = N_CORE
 I_PORTS = N_CORE + 1
 # the kernels' workspace holds the inputs and outputs in these orders
-assert N_CORE == kn.N_CORE and len(OUTPUTS) - I_PORTS == kn.N_PORT_OUT
+assert N_CORE == kn.N_CORE and len(OUTPUTS) == kn.N_OUTPUTS
+assert I_ENERGY == kn.W_ENERGY - kn.W_CORE and I_PORTS == kn.W_PORT_OUT - kn.W_CORE
 assert len(INPUTS) == kn.N_INPUTS and list(INPUTS).index("road_front.z") == kn.W_ROAD
 assert list(INPUTS).index(f"{PORTS[0]}.F_x") == kn.W_PORTS
 
@@ -115,37 +116,55 @@ class OutputEvaluator:
     """Computes :data:`OUTPUTS` for one model. Groups: the core outputs (vehicle state,
     tyres) always, ``energy_total`` and the port kinematics on request
     (:meth:`energy`, :meth:`ports`), since they cost time and not every run reads them.
-    The core outputs come with every kinematics evaluation (kernel
-    :func:`.kernels.wheels_and_outputs`), the port kinematics from
-    :func:`.kernels.port_outputs`.
+    All outputs live in the instance's workspace (:meth:`values`): the core outputs
+    come with every kinematics evaluation (kernel :func:`.kernels.wheels_and_outputs`),
+    :meth:`energy` and :meth:`update_ports` write the others.
     """
 
     def __init__(self, model: MotorcycleModel) -> None:
         self.model = model
         self.order = list(OUTPUTS)
 
+    def update_core(self, d: MotorcycleData) -> None:
+        """Evaluate kinematics and tyres at the current state, so the core outputs in
+        :meth:`values` are of it: as the first substep of the next semi-implicit Euler
+        step will (carcass advanced by one step), so that step reuses this evaluation."""
+        m = self.model
+        m._kinematics(d, d.q, d.v, d.z, m.last_h if m.method == "euler" else 0.0)
+
     def core(self, d: MotorcycleData, fresh: bool = True) -> list[float]:
         """The first :data:`N_CORE` outputs; ``fresh`` re-evaluates kinematics and tyres
-        at the current state (otherwise those of the last evaluation are returned)."""
-        m = self.model
+        at the current state (:meth:`update_core`; otherwise those of the last
+        evaluation are returned)."""
         if fresh:
-            # evaluate as the first substep of the next semi-implicit Euler step will
-            # (carcass advanced by one step), so that step can reuse this evaluation
-            m._kinematics(d, d.q, d.v, d.z, m.last_h if m.method == "euler" else 0.0)
+            self.update_core(d)
         return d.W[kn.W_CORE:kn.W_CORE + N_CORE].tolist()
 
     def energy(self, d: MotorcycleData, kinematics_current: bool = False) -> float:
         """``energy_total`` (J) at the last evaluated state (``kinematics_current``: see
-        :meth:`MotorcycleModel.energy`)."""
-        return self.model.energy(d, kinematics_current)
+        :meth:`MotorcycleModel.energy`), also written into :meth:`values`."""
+        e = self.model.energy(d, kinematics_current)
+        d.W[kn.W_ENERGY] = e
+        return e
+
+    def update_ports(self, d: MotorcycleData) -> None:
+        """The port kinematics of the last kinematics evaluation into :meth:`values`."""
+        m = self.model
+        kn.port_outputs(m.K, m.J, d.oMi, d.vJ, d.W)
 
     def ports(self, d: MotorcycleData) -> list[float]:
         """Port kinematics in :data:`OUTPUTS` order (13 per port: position r (m, world),
         orientation q (w, x, y, z, body -> world), point velocity v (m/s, world), angular
         velocity w (rad/s, world)), from the last kinematics evaluation."""
-        m = self.model
-        kn.port_outputs(m.K, m.J, d.oMi, d.vJ, d.W)
+        self.update_ports(d)
         return d.W[kn.W_PORT_OUT:kn.W_PORT_OUT + kn.N_PORT_OUT].tolist()
+
+    @staticmethod
+    def values(d: MotorcycleData) -> np.ndarray:
+        """All outputs in :data:`OUTPUTS` order as last evaluated: a view of ``d``'s
+        workspace (the energy and port kinematics as of the last :meth:`energy` and
+        :meth:`update_ports`)."""
+        return d.W[kn.W_CORE:kn.W_CORE + kn.N_OUTPUTS]
 
     def __call__(self, d: MotorcycleData, fresh: bool = True) -> list[float]:
         """All output values in :data:`OUTPUTS` order."""

@@ -1,14 +1,16 @@
 """The motorcycle's compiled per-step laws: tyres and core outputs, body wrenches and
 joint torques, port kinematics.
 
-Three kernels (``cosim.models.mbs.jit.njit``) on preallocated float64 arrays:
+Kernels (``cosim.models.mbs.jit.njit``) on preallocated float64 arrays:
 
 * :func:`wheels_and_outputs`: after ``pinocchio.forwardKinematics``, both tyres
   (:func:`cosim.models.motorcycle.tyre.wheel_frame`) with their wrenches into the
   external forces, dz/dt, and the core outputs (vehicle state, tyres);
 * :func:`generalized_forces`: aerodynamic and rider port wrenches on the main frame and
   the steering assembly, joint torques of the springs, dampers and inputs, and (Euler
-  step) the carcass deflections advanced by the last tyre evaluation;
+  substep) the carcass deflections advanced by the last tyre evaluation, if that
+  evaluation is still valid;
+* :func:`euler_velocity`: ``v += h a`` and ``dq = h v`` after ``pinocchio.aba``;
 * :func:`port_outputs`: position, orientation, velocity and angular velocity of the
   five ports.
 
@@ -86,14 +88,22 @@ N_INPUTS = 42
 W_TYRES = N_INPUTS
 #: dz/dt of the last tyre evaluation (du_x, du_y front, then rear; m/s)
 W_DZ = W_TYRES + 2 * N_RESULTS
-#: core outputs (``interface.OUTPUTS`` order, the first N_CORE)
+#: the outputs in ``interface.OUTPUTS`` order: the core outputs (the first N_CORE), the
+#: total energy (J; written by the model's energy evaluation), the port outputs (5 x 13:
+#: r (m), q (w, x, y, z), v (m/s), w (rad/s), world)
 W_CORE = W_DZ + 4
 N_CORE = 25
-#: port outputs (5 x 13: r (m), q (w, x, y, z), v (m/s), w (rad/s), world)
-W_PORT_OUT = W_CORE + N_CORE
+W_ENERGY = W_CORE + N_CORE
+W_PORT_OUT = W_ENERGY + 1
 N_PORT_OUT = 65
+N_OUTPUTS = N_CORE + 1 + N_PORT_OUT
+#: the last kinematics evaluation: valid (1.0: at the current state, not yet used by an
+#: Euler substep), its h_step (s) and the road inputs it used (8)
+W_KIN_VALID = W_PORT_OUT + N_PORT_OUT
+W_KIN_H = W_KIN_VALID + 1
+W_KIN_ROAD = W_KIN_VALID + 2
 #: generalized forces of the force elements and inputs (nv)
-W_TAU = W_PORT_OUT + N_PORT_OUT
+W_TAU = W_KIN_ROAD + 8
 
 
 def model_constants(model: MotorcycleModel, ports: tuple[str, ...],
@@ -131,7 +141,8 @@ def wheels_and_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.nda
     """Both tyres at the forward kinematics in ``oMi``, ``vJ`` with the carcass
     deflections ``z`` (advanced by ``h_step`` (s) first, see ``tyre.evaluate``): results
     into ``W`` (tyre rows, dz/dt), wrenches into the wheel rows of ``fext``; then the
-    core outputs of the state (q, v) into ``W[W_CORE:]``."""
+    core outputs of the state (q, v) into ``W[W_CORE:]``. Marks the evaluation valid,
+    with its ``h_step`` and road (see :func:`generalized_forces`)."""
     jf, jr = J[J_FW], J[J_RW]
     rf, rr = W_TYRES, W_TYRES + N_RESULTS
     wheel_frame(K[K_TYRE_FRONT:K_TYRE_FRONT + N_CONSTANTS], oMi[jf], vJ[jf],
@@ -165,6 +176,9 @@ def wheels_and_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.nda
         W[o + 16 + k] = W[rf + R_CONTACT + k]
         W[o + 19 + k] = W[rr + R_FORCES + k]
         W[o + 22 + k] = W[rr + R_CONTACT + k]
+    W[W_KIN_VALID], W[W_KIN_H] = 1.0, h_step
+    for k in range(8):
+        W[W_KIN_ROAD + k] = W[W_ROAD + k]
 
 
 @njit
@@ -206,11 +220,23 @@ def _port_wrench_local(K: np.ndarray, J: np.ndarray, W: np.ndarray, R: np.ndarra
 @njit
 def generalized_forces(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, q: np.ndarray,
                        v: np.ndarray, z: np.ndarray, fext: np.ndarray, W: np.ndarray,
-                       update_z: bool) -> None:
+                       h_euler: float) -> bool:
     """Aerodynamic and port wrenches into the main-frame and steering rows of ``fext``
     (rotations from ``oMi``), joint torques at (q, v) with the inputs of ``W`` into
-    ``W[W_TAU:]``; with ``update_z`` the carcass deflections ``z`` take the values the
-    last tyre evaluation used (semi-implicit Euler)."""
+    ``W[W_TAU:]``; returns True.
+
+    ``h_euler`` > 0: a semi-implicit Euler substep of that size (s), on the last
+    kinematics evaluation (:func:`wheels_and_outputs`): only if that is still valid and
+    was made with ``h_step = h_euler`` and the current road inputs (else nothing is done
+    and False returned); the carcass deflections ``z`` then take the values that
+    evaluation used, and the evaluation is marked used (the substep changes the
+    state)."""
+    if h_euler > 0.0:
+        if W[W_KIN_VALID] != 1.0 or W[W_KIN_H] != h_euler:
+            return False
+        for k in range(8):
+            if W[W_KIN_ROAD + k] != W[W_ROAD + k]:
+                return False
     jm, js = J[J_MAIN], J[J_STEER]
     wm, ws = fext[jm], fext[js]
     for k in range(6):
@@ -267,9 +293,20 @@ def generalized_forces(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, q: np.ndar
     if brake_front:
         i = J[J_IV_FW]
         tau[i] = -brake_front * math.tanh(v[i] / 0.5)
-    if update_z:
+    if h_euler > 0.0:
         z[0], z[1] = W[W_TYRES + R_U], W[W_TYRES + R_U + 1]
         z[2], z[3] = W[W_TYRES + N_RESULTS + R_U], W[W_TYRES + N_RESULTS + R_U + 1]
+        W[W_KIN_VALID] = 0.0
+    return True
+
+
+@njit
+def euler_velocity(v: np.ndarray, a: np.ndarray, h: float, dq: np.ndarray) -> None:
+    """The velocity update of a semi-implicit Euler step: ``v += h a`` in place, then
+    ``dq = h v`` (the configuration increment for ``pinocchio.integrate``)."""
+    for i in range(v.shape[0]):
+        v[i] += h * a[i]
+        dq[i] = h * v[i]
 
 
 @njit

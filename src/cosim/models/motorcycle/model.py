@@ -37,12 +37,10 @@ from __future__ import annotations
 
 import logging
 import math
-import struct
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg.blas import daxpy, dcopy, dscal
 
 from cosim.models.mbs.builder import add_joint, attach_body
 from cosim.models.mbs.forces import SpringDamper
@@ -53,9 +51,6 @@ from cosim.models.motorcycle import tyre as tyre_mod
 from cosim.models.motorcycle.params import Body, MotorcycleParams
 
 log = logging.getLogger(__name__)
-
-#: the road inputs as plain floats (the step's kinematics-cache check)
-_F8 = struct.Struct("8d")
 
 PORTS = ("saddle", "grip_left", "grip_right", "peg_left", "peg_right")
 #: ports on the steering assembly (the others are on the main frame)
@@ -155,14 +150,10 @@ class MotorcycleData:
         self._road = self.W[kn.W_ROAD:kn.W_ROAD + 8].reshape(2, 4)
         self._road[:, 3] = 1.0  # flat road: normal (0, 0, 1)
         self._port_wrench = self.W[kn.W_PORTS:kn.W_PORTS + 30].reshape(5, 6)
-        self.road_mv = memoryview(self.W)[kn.W_ROAD:kn.W_ROAD + 8]
         #: the v and z arrays last checked to be writable float64 C arrays (the Euler
         #: step updates them in place)
         self.checked_v: np.ndarray | None = None
         self.checked_z: np.ndarray | None = None
-        #: (h_step, road) when kinematics and tyres are already evaluated at the current
-        #: state (by the output evaluation); :meth:`MotorcycleModel.step` then reuses them
-        self.kin_cache: tuple | None = None
         #: generalized forces of the force elements and inputs (nv), view of ``W``
         self.tau = self.W[kn.W_TAU:]
         #: workspace: the configuration increment of an Euler step (nv)
@@ -193,6 +184,12 @@ class MotorcycleData:
         #: last tyre evaluations (front, rear), refreshed by every right-hand side call
         #: (empty before the first)
         self.tyres: list[tyre_mod.TyreOutputs] = []
+
+    def invalidate_kinematics(self) -> None:
+        """Forget that the last kinematics evaluation is of the current state (call it
+        after replacing ``q``, ``v`` or ``z`` between an output evaluation and a step:
+        the Euler step reuses an evaluation still marked valid)."""
+        self.W[kn.W_KIN_VALID] = 0.0
 
     def _scalar_input(k: int, doc: str) -> property:  # noqa: N805 (property factory)
         def get(self: MotorcycleData) -> float:
@@ -330,6 +327,8 @@ class MotorcycleModel:
         loaded from numba's cache) at model construction, not in the first step."""
         d = self.create_data()
         self.kinematics(d, d.q, d.v, d.z, 1e-3)
+        kn.generalized_forces(self.K, self.J, d.oMi, d.q, d.v, d.z, d.fext_rows, d.W, 1e-3)
+        kn.euler_velocity(d.v, d.tau, 0.0, d.dq)
         kn.port_outputs(self.K, self.J, d.oMi, d.vJ, d.W)
 
     # force elements --------------------------------------------------------------------
@@ -357,7 +356,7 @@ class MotorcycleModel:
         with them, ``d.tau`` holds the joint torques at (q, v) too."""
         self._kinematics(d, q, v, z, h_step)
         if wrenches:
-            kn.generalized_forces(self.K, self.J, d.oMi, q, v, z, d.fext_rows, d.W, False)
+            kn.generalized_forces(self.K, self.J, d.oMi, q, v, z, d.fext_rows, d.W, 0.0)
         return d.W[kn.W_DZ:kn.W_DZ + 4].copy()
 
     def _kinematics(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray, z: np.ndarray,
@@ -366,7 +365,6 @@ class MotorcycleModel:
         kinematics, then the tyres and core outputs kernel on its data."""
         pin.forwardKinematics(self.pin_model, d.pin_data, q, v)
         kn.wheels_and_outputs(self.K, self.J, d.oMi, d.vJ, d.fext_rows, q, v, z, d.W, h_step)
-        d.kin_cache = (h_step, _F8.unpack_from(d.road_mv))
         d.tyres = d.tyre_views
 
     def rhs(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray,
@@ -385,9 +383,10 @@ class MotorcycleModel:
         (q, v, z). Euler updates ``d.v`` and ``d.z`` in place (``d.q`` is replaced).
 
         An Euler substep: the kinematics and tyres (reused from the output evaluation
-        when that ran at this state, step size and road), the body wrenches and joint
-        torques (one kernel, which also takes over the advanced carcass deflections),
-        ``pin.aba``, ``v += h a`` and ``q (+)= h v`` (``pin.integrate``)."""
+        when that ran at this state, step size and road: the forces kernel checks), the
+        body wrenches and joint torques (one kernel, which also takes over the advanced
+        carcass deflections), ``pin.aba``, ``v += h a`` and ``dq = h v`` (a kernel),
+        ``q (+)= dq`` (``pin.integrate``)."""
         h = dt / self.substeps
         q, v, z = d.q, d.v, d.z
         if self.method == "euler":
@@ -400,17 +399,15 @@ class MotorcycleModel:
                 if z.dtype != np.float64 or not z.flags.c_contiguous or not z.flags.writeable:
                     z = np.array(z, dtype=np.float64)
                 d.checked_z = z
-            K, J, W, oMi, fext_rows, tau, fext = self.K, self.J, d.W, d.oMi, d.fext_rows, \
-                d.tau, d.fext
-            forces = kn.generalized_forces
-            for i in range(self.substeps):
-                if not (i == 0 and d.kin_cache == (h, _F8.unpack_from(d.road_mv))):
+            K, J, W, oMi, fext_rows, tau, fext, dq = (self.K, self.J, d.W, d.oMi, d.fext_rows,
+                                                      d.tau, d.fext, d.dq)
+            forces, update = kn.generalized_forces, kn.euler_velocity
+            for _ in range(self.substeps):
+                if not forces(K, J, oMi, q, v, z, fext_rows, W, h):
                     self._kinematics(d, q, v, z, h)
-                forces(K, J, oMi, q, v, z, fext_rows, W, True)
-                v = daxpy(pin.aba(pm, pd, q, v, tau, fext), v, a=h)  # v += h a, in place
-                # q (+)= h v, with h v formed in a buffer by BLAS (two calls on 11 floats
-                # cost half a numpy ufunc call)
-                q = pin.integrate(pm, q, dscal(h, dcopy(v, d.dq)))
+                    forces(K, J, oMi, q, v, z, fext_rows, W, h)
+                update(v, pin.aba(pm, pd, q, v, tau, fext), h, dq)
+                q = pin.integrate(pm, q, dq)
         else:
             def f(q, v, z):
                 return self.rhs(d, q, v, z)
@@ -418,7 +415,7 @@ class MotorcycleModel:
             for _ in range(self.substeps):
                 q, v, z = self._stepper(self.pin_model, f, q, v, z, h)
         d.q, d.v, d.z = q, v, z
-        d.kin_cache = None
+        d.invalidate_kinematics()
         self.last_h = h
 
     # energy -----------------------------------------------------------------------------
