@@ -78,6 +78,10 @@ class Motorcycle(Fmi2Slave):
         self._stale_energy = self._stale_ports = True
         self._get_plans: dict[tuple, tuple | None] = {}
         self._set_plans: dict[tuple, tuple | list | None] = {}
+        #: (value references, plan) of the last get_real / set_real call (a master asks
+        #: for the same list every step: a list comparison is cheaper than the lookup)
+        self._get_last: tuple[list, tuple | None] = ([], None)
+        self._set_last: tuple[list, tuple | list | None] = ([], None)
         self._model = None
         self._data = None
         par, fixed = Fmi2Causality.parameter, Fmi2Variability.fixed
@@ -114,7 +118,8 @@ class Motorcycle(Fmi2Slave):
 
     # -- fast variable access ----------------------------------------------------------
     # get_real/set_real resolve a list of value references once into a plan (cached by
-    # the tuple of references; masters ask for the same lists every step): a slice or
+    # the tuple of references, and the last list; masters ask for the same lists every
+    # step): a slice or
     # an itemgetter over (a memoryview of) the output array; a struct write at an offset
     # (a run of inputs) or an index list into the input array. Anything else
     # (parameters, unknown references) takes pythonfmu's generic path.
@@ -150,13 +155,16 @@ class Motorcycle(Fmi2Slave):
         return pick, I_ENERGY in ii, max(ii) >= I_PORTS
 
     def get_real(self, vrs):
-        key = tuple(vrs)
-        try:
-            plan = self._get_plans[key]
-        except KeyError:
-            plan = self._get_plans[key] = self._get_plan(key)
-            if len(self._get_plans) > 256:
-                self._get_plans.clear()
+        last, plan = self._get_last
+        if vrs != last:  # not the list of the last call: look its plan up by tuple
+            key = tuple(vrs)
+            try:
+                plan = self._get_plans[key]
+            except KeyError:
+                plan = self._get_plans[key] = self._get_plan(key)
+                if len(self._get_plans) > 256:
+                    self._get_plans.clear()
+            self._get_last = list(vrs), plan
         if plan is None:
             return super().get_real(vrs)
         pick, energy, ports = plan
@@ -176,13 +184,16 @@ class Motorcycle(Fmi2Slave):
         return ii
 
     def set_real(self, vrs, values):
-        key = tuple(vrs)
-        try:
-            plan = self._set_plans[key]
-        except KeyError:
-            plan = self._set_plans[key] = self._set_plan(key)
-            if len(self._set_plans) > 256:
-                self._set_plans.clear()
+        last, plan = self._set_last
+        if vrs != last:
+            key = tuple(vrs)
+            try:
+                plan = self._set_plans[key]
+            except KeyError:
+                plan = self._set_plans[key] = self._set_plan(key)
+                if len(self._set_plans) > 256:
+                    self._set_plans.clear()
+            self._set_last = list(vrs), plan
         if plan is None:
             super().set_real(vrs, values)
         elif type(plan) is tuple:

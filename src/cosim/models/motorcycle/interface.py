@@ -150,7 +150,7 @@ class OutputEvaluator:
     def update_ports(self, d: MotorcycleData) -> None:
         """The port kinematics of the last kinematics evaluation into :meth:`values`."""
         m = self.model
-        kn.port_outputs(m.K, m.J, d.oMi, d.vJ, d.W)
+        kn.port_outputs(m.K, d.oMi, d.vJ, d.W)
 
     def ports(self, d: MotorcycleData) -> list[float]:
         """Port kinematics in :data:`OUTPUTS` order (13 per port: position r (m, world),

@@ -14,8 +14,9 @@ Kernels (``cosim.models.mbs.jit.njit``) on preallocated float64 arrays:
 * :func:`port_outputs`: position, orientation, velocity and angular velocity of the
   five ports.
 
-Their arguments: ``K`` and ``J`` the model's float and integer constants
-(:func:`model_constants`, packed once at model build), ``oMi`` (njoints x 12: rotation
+Their arguments: ``K`` the model's constants (:func:`model_constants`, packed once at
+model build; float64, the joint and coordinate indices among them as exact floats),
+``oMi`` (njoints x 12: rotation
 body -> world column-major, origin (m, world)) and ``vJ`` (njoints x 6: linear (m/s) and
 angular (rad/s) velocity of each joint frame, local axes), views of the Pinocchio data;
 ``fext`` (njoints x 6: force (N), torque about the joint origin (N m), local axes), a
@@ -67,15 +68,13 @@ K_AERO = K_SAG_FRONT + 4
 K_AERO_ON = K_AERO + 6
 #: port points (m) in their body's joint frame, 5 x 3 in ``model.PORTS`` order
 K_PORTS = K_AERO_ON + 1
-N_K = K_PORTS + 15
-
-# -- integer constants J ----------------------------------------------------------------
-#: joint indices; configuration / velocity indices (-1: locked suspension, no joint)
+#: integers: joint indices; configuration / velocity indices (-1: locked suspension,
+#: no joint); nv
 (J_MAIN, J_STEER, J_RW, J_FW, J_IQ_FORK, J_IV_FORK, J_IQ_SA, J_IV_SA, J_IQ_STEER, J_IV_STEER,
- J_IV_RW, J_IV_FW, J_NV) = range(13)
+ J_IV_RW, J_IV_FW, J_NV) = range(K_PORTS + 15, K_PORTS + 28)
 #: body of each port (0 main frame, 1 steering assembly), 5 in ``model.PORTS`` order
-J_PORT_BODY = 13
-N_J = J_PORT_BODY + 5
+J_PORT_BODY = J_NV + 1
+N_K = J_PORT_BODY + 5
 
 # -- workspace W of one instance --------------------------------------------------------
 #: inputs in ``interface.INPUTS`` order: drive torque, front and rear brake, steer
@@ -107,8 +106,8 @@ W_TAU = W_KIN_ROAD + 8
 
 
 def model_constants(model: MotorcycleModel, ports: tuple[str, ...],
-                    steer_ports: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
-    """(K, J): the float64 and int64 constants of ``model`` for the kernels."""
+                    steer_ports: tuple[str, ...]) -> np.ndarray:
+    """K: the constants of ``model`` for the kernels (float64)."""
     p = model.params
     K = np.zeros(N_K)
     K[K_TYRE_FRONT:K_TYRE_FRONT + N_CONSTANTS] = tyre_constants(p.front_tyre)
@@ -122,20 +121,19 @@ def model_constants(model: MotorcycleModel, ports: tuple[str, ...],
     ae = p.aero
     K[K_AERO:K_AERO + 6] = (*ae.centre, 0.5 * ae.rho, ae.CdA, ae.ClA)
     K[K_AERO_ON] = 1.0 if (ae.CdA or ae.ClA) else 0.0
-    J = np.zeros(N_J, dtype=np.int64)
-    J[:N_J - 5] = (model.j_main, model.j_steer, model.j_rw, model.j_fw, model.iq_fork,
+    K[J_MAIN:J_NV + 1] = (model.j_main, model.j_steer, model.j_rw, model.j_fw, model.iq_fork,
                    model.iv_fork, model.iq_sa, model.iv_sa, model.iq_steer, model.iv_steer,
                    model.iv_rw, model.iv_fw, model.nv)
     for i, name in enumerate(ports):
         on_steer = name in steer_ports
         point = model.port_local[name] - (model.steer_origin if on_steer else 0.0)
         K[K_PORTS + 3 * i:K_PORTS + 3 * i + 3] = point
-        J[J_PORT_BODY + i] = 1 if on_steer else 0
-    return K, J
+        K[J_PORT_BODY + i] = 1.0 if on_steer else 0.0
+    return K
 
 
 @njit
-def wheels_and_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.ndarray,
+def wheels_and_outputs(K: np.ndarray, oMi: np.ndarray, vJ: np.ndarray,
                        fext: np.ndarray, q: np.ndarray, v: np.ndarray, z: np.ndarray,
                        W: np.ndarray, h_step: float) -> None:
     """Both tyres at the forward kinematics in ``oMi``, ``vJ`` with the carcass
@@ -143,7 +141,7 @@ def wheels_and_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.nda
     into ``W`` (tyre rows, dz/dt), wrenches into the wheel rows of ``fext``; then the
     core outputs of the state (q, v) into ``W[W_CORE:]``. Marks the evaluation valid,
     with its ``h_step`` and road (see :func:`generalized_forces`)."""
-    jf, jr = J[J_FW], J[J_RW]
+    jf, jr = int(K[J_FW]), int(K[J_RW])
     rf, rr = W_TYRES, W_TYRES + N_RESULTS
     wheel_frame(K[K_TYRE_FRONT:K_TYRE_FRONT + N_CONSTANTS], oMi[jf], vJ[jf],
                 W[W_ROAD:W_ROAD + 4], z[0], z[1], h_step, W[rf:rf + N_RESULTS], fext[jf])
@@ -152,7 +150,7 @@ def wheels_and_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.nda
     W[W_DZ], W[W_DZ + 1] = W[rf + R_DU], W[rf + R_DU + 1]
     W[W_DZ + 2], W[W_DZ + 3] = W[rr + R_DU], W[rr + R_DU + 1]
     # core outputs: main frame angles and rates (mbs.spatial conventions)
-    R = oMi[J[J_MAIN]]
+    R = oMi[int(K[J_MAIN])]
     a00, a10, a20, a01, a11, a21, a02, a12, a22 = (R[0], R[1], R[2], R[3], R[4], R[5], R[6],
                                                    R[7], R[8])
     yaw, roll, pitch = yrp_from_entries(a01, a11, a20, a21, a22)
@@ -162,13 +160,15 @@ def wheels_and_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.nda
     Wz = a20 * wx + a21 * wy + a22 * wz
     yaw_rate, roll_rate, _ = yrp_rates(yaw, roll, Wx, Wy, Wz)
     sf, sr = K[K_SAG_FRONT], K[K_SAG_REAR]
-    if J[J_IQ_FORK] >= 0:
-        sf += q[J[J_IQ_FORK]]
-    if J[J_IQ_SA] >= 0:
-        sr += K[K_L_SWINGARM] * q[J[J_IQ_SA]]
+    i = int(K[J_IQ_FORK])
+    if i >= 0:
+        sf += q[i]
+    i = int(K[J_IQ_SA])
+    if i >= 0:
+        sr += K[K_L_SWINGARM] * q[i]
     o = W_CORE
     W[o + 3], W[o + 4], W[o + 5], W[o + 6], W[o + 7] = yaw, roll, pitch, roll_rate, yaw_rate
-    W[o + 8], W[o + 9] = q[J[J_IQ_STEER]], v[J[J_IV_STEER]]
+    W[o + 8], W[o + 9] = q[int(K[J_IQ_STEER])], v[int(K[J_IV_STEER])]
     W[o + 10], W[o + 11], W[o + 12] = W[rr + R_V_X], sf, sr
     for k in range(3):
         W[o + k] = W[rr + R_CONTACT + k]
@@ -182,7 +182,7 @@ def wheels_and_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.nda
 
 
 @njit
-def _port_wrench_local(K: np.ndarray, J: np.ndarray, W: np.ndarray, R: np.ndarray, body: int,
+def _port_wrench_local(K: np.ndarray, W: np.ndarray, R: np.ndarray, body: int,
                        w0: np.ndarray) -> None:
     """``w0`` (6: force, torque about the joint origin, local axes) plus the port
     wrenches (world, from ``W``) of the ports on ``body`` (0 main, 1 steering), as one
@@ -193,7 +193,7 @@ def _port_wrench_local(K: np.ndarray, J: np.ndarray, W: np.ndarray, R: np.ndarra
     Fx, Fy, Fz, cx, cy, cz = w0[0], w0[1], w0[2], w0[3], w0[4], w0[5]
     Tx = Ty = Tz = 0.0
     for i in range(5):
-        if J[J_PORT_BODY + i] != body:
+        if K[J_PORT_BODY + i] != body:
             continue
         k = W_PORTS + 6 * i
         fx, fy, fz, tx, ty, tz = W[k], W[k + 1], W[k + 2], W[k + 3], W[k + 4], W[k + 5]
@@ -218,7 +218,7 @@ def _port_wrench_local(K: np.ndarray, J: np.ndarray, W: np.ndarray, R: np.ndarra
 
 
 @njit
-def generalized_forces(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, q: np.ndarray,
+def generalized_forces(K: np.ndarray, oMi: np.ndarray, q: np.ndarray,
                        v: np.ndarray, z: np.ndarray, fext: np.ndarray, W: np.ndarray,
                        h_euler: float) -> bool:
     """Aerodynamic and port wrenches into the main-frame and steering rows of ``fext``
@@ -237,7 +237,7 @@ def generalized_forces(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, q: np.ndar
         for k in range(8):
             if W[W_KIN_ROAD + k] != W[W_ROAD + k]:
                 return False
-    jm, js = J[J_MAIN], J[J_STEER]
+    jm, js = int(K[J_MAIN]), int(K[J_STEER])
     wm, ws = fext[jm], fext[js]
     for k in range(6):
         wm[k] = ws[k] = 0.0
@@ -266,32 +266,32 @@ def generalized_forces(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, q: np.ndar
     if has_ports:
         for body in range(2):  # a variable, not a literal: one compiled callee
             j = jm if body == 0 else js
-            _port_wrench_local(K, J, W, oMi[j], body, fext[j])
+            _port_wrench_local(K, W, oMi[j], body, fext[j])
     # joint torques
-    tau = W[W_TAU:W_TAU + J[J_NV]]
-    for k in range(J[J_NV]):
+    tau = W[W_TAU:W_TAU + int(K[J_NV])]
+    for k in range(int(K[J_NV])):
         tau[k] = 0.0
-    i = J[J_IV_FORK]
+    i = int(K[J_IV_FORK])
     if i >= 0:
         o = K_SPRING_FRONT
-        s = K[K_SAG_FRONT] + q[J[J_IQ_FORK]]
+        s = K[K_SAG_FRONT] + q[int(K[J_IQ_FORK])]
         tau[i] = -spring_damper_force(K[o], K[o + 1], K[o + 2], K[o + 3], K[o + 4], K[o + 5],
                                       s, v[i])
-    i = J[J_IV_SA]
+    i = int(K[J_IV_SA])
     if i >= 0:
         o = K_SPRING_REAR
         L = K[K_L_SWINGARM]
-        s = K[K_SAG_REAR] + L * q[J[J_IQ_SA]]
+        s = K[K_SAG_REAR] + L * q[int(K[J_IQ_SA])]
         tau[i] = -L * spring_damper_force(K[o], K[o + 1], K[o + 2], K[o + 3], K[o + 4],
                                           K[o + 5], s, L * v[i])
-    i = J[J_IV_STEER]
+    i = int(K[J_IV_STEER])
     tau[i] = W[W_STEER_TORQUE] - K[K_STEER_DAMPER] * v[i]
     drive, brake_front, brake_rear = W[W_DRIVE], W[W_BRAKE_FRONT], W[W_BRAKE_REAR]
     if drive or brake_rear:
-        i = J[J_IV_RW]
+        i = int(K[J_IV_RW])
         tau[i] = drive - brake_rear * math.tanh(v[i] / 0.5)
     if brake_front:
-        i = J[J_IV_FW]
+        i = int(K[J_IV_FW])
         tau[i] = -brake_front * math.tanh(v[i] / 0.5)
     if h_euler > 0.0:
         z[0], z[1] = W[W_TYRES + R_U], W[W_TYRES + R_U + 1]
@@ -310,13 +310,13 @@ def euler_velocity(v: np.ndarray, a: np.ndarray, h: float, dq: np.ndarray) -> No
 
 
 @njit
-def port_outputs(K: np.ndarray, J: np.ndarray, oMi: np.ndarray, vJ: np.ndarray,
+def port_outputs(K: np.ndarray, oMi: np.ndarray, vJ: np.ndarray,
                  W: np.ndarray) -> None:
     """Kinematics of the five ports from the forward kinematics in ``oMi``, ``vJ`` into
     ``W[W_PORT_OUT:]`` (13 per port: position (m), orientation quaternion (w, x, y, z,
     body -> world), point velocity (m/s), angular velocity (rad/s), all world)."""
     for i in range(5):
-        j = J[J_STEER] if J[J_PORT_BODY + i] == 1 else J[J_MAIN]
+        j = int(K[J_STEER]) if K[J_PORT_BODY + i] == 1.0 else int(K[J_MAIN])
         R, vl = oMi[j], vJ[j]
         a00, a10, a20, a01, a11, a21, a02, a12, a22 = (R[0], R[1], R[2], R[3], R[4], R[5],
                                                        R[6], R[7], R[8])

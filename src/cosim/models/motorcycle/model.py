@@ -252,8 +252,8 @@ class MotorcycleModel:
         lam = p.geometry.caster
         self.steer_axis = np.array([-math.sin(lam), 0.0, math.cos(lam)])
         self.port_local = {name: np.asarray(getattr(p.ports, name), float) for name in PORTS}
-        #: the kernels' constants (float, integer), see :mod:`.kernels`
-        self.K, self.J = kn.model_constants(self, PORTS, STEER_PORTS)
+        #: the kernels' constants, see :mod:`.kernels`
+        self.K = kn.model_constants(self, PORTS, STEER_PORTS)
         self._warm_up()
         log.debug("motorcycle %s: nq=%d nv=%d", p.name, self.nq, self.nv)
 
@@ -327,9 +327,9 @@ class MotorcycleModel:
         loaded from numba's cache) at model construction, not in the first step."""
         d = self.create_data()
         self.kinematics(d, d.q, d.v, d.z, 1e-3)
-        kn.generalized_forces(self.K, self.J, d.oMi, d.q, d.v, d.z, d.fext_rows, d.W, 1e-3)
+        kn.generalized_forces(self.K, d.oMi, d.q, d.v, d.z, d.fext_rows, d.W, 1e-3)
         kn.euler_velocity(d.v, d.tau, 0.0, d.dq)
-        kn.port_outputs(self.K, self.J, d.oMi, d.vJ, d.W)
+        kn.port_outputs(self.K, d.oMi, d.vJ, d.W)
 
     # force elements --------------------------------------------------------------------
     def travels(self, q: np.ndarray, v: np.ndarray) -> tuple[float, float, float, float]:
@@ -356,7 +356,7 @@ class MotorcycleModel:
         with them, ``d.tau`` holds the joint torques at (q, v) too."""
         self._kinematics(d, q, v, z, h_step)
         if wrenches:
-            kn.generalized_forces(self.K, self.J, d.oMi, q, v, z, d.fext_rows, d.W, 0.0)
+            kn.generalized_forces(self.K, d.oMi, q, v, z, d.fext_rows, d.W, 0.0)
         return d.W[kn.W_DZ:kn.W_DZ + 4].copy()
 
     def _kinematics(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray, z: np.ndarray,
@@ -364,7 +364,7 @@ class MotorcycleModel:
         """:meth:`kinematics` without the body wrenches and dz/dt: Pinocchio's forward
         kinematics, then the tyres and core outputs kernel on its data."""
         pin.forwardKinematics(self.pin_model, d.pin_data, q, v)
-        kn.wheels_and_outputs(self.K, self.J, d.oMi, d.vJ, d.fext_rows, q, v, z, d.W, h_step)
+        kn.wheels_and_outputs(self.K, d.oMi, d.vJ, d.fext_rows, q, v, z, d.W, h_step)
         d.tyres = d.tyre_views
 
     def rhs(self, d: MotorcycleData, q: np.ndarray, v: np.ndarray,
@@ -399,13 +399,13 @@ class MotorcycleModel:
                 if z.dtype != np.float64 or not z.flags.c_contiguous or not z.flags.writeable:
                     z = np.array(z, dtype=np.float64)
                 d.checked_z = z
-            K, J, W, oMi, fext_rows, tau, fext, dq = (self.K, self.J, d.W, d.oMi, d.fext_rows,
-                                                      d.tau, d.fext, d.dq)
+            K, W, oMi, fext_rows, tau, fext, dq = (self.K, d.W, d.oMi, d.fext_rows, d.tau,
+                                                   d.fext, d.dq)
             forces, update = kn.generalized_forces, kn.euler_velocity
             for _ in range(self.substeps):
-                if not forces(K, J, oMi, q, v, z, fext_rows, W, h):
+                if not forces(K, oMi, q, v, z, fext_rows, W, h):
                     self._kinematics(d, q, v, z, h)
-                    forces(K, J, oMi, q, v, z, fext_rows, W, h)
+                    forces(K, oMi, q, v, z, fext_rows, W, h)
                 update(v, pin.aba(pm, pd, q, v, tau, fext), h, dq)
                 q = pin.integrate(pm, q, dq)
         else:
@@ -414,8 +414,8 @@ class MotorcycleModel:
 
             for _ in range(self.substeps):
                 q, v, z = self._stepper(self.pin_model, f, q, v, z, h)
+            d.invalidate_kinematics()  # (Euler: the forces kernel marked it used)
         d.q, d.v, d.z = q, v, z
-        d.invalidate_kinematics()
         self.last_h = h
 
     # energy -----------------------------------------------------------------------------
@@ -439,9 +439,8 @@ class MotorcycleModel:
         if self.iq_sa >= 0:
             es += self.spring_rear.energy(p.rear_suspension.sag
                                           + self.L_swingarm * q.item(self.iq_sa))
-        rf, rr = d.tyres
-        if rf.delta > 0.0:
-            es += 0.5 * p.front_tyre.k_radial * rf.delta * rf.delta
-        if rr.delta > 0.0:
-            es += 0.5 * p.rear_tyre.k_radial * rr.delta * rr.delta
+        W, i = d.W, kn.W_TYRES + tyre_mod.R_DELTA  # the tyre rows of the last evaluation
+        for t, delta in ((p.front_tyre, W.item(i)), (p.rear_tyre, W.item(i + tyre_mod.N_RESULTS))):
+            if delta > 0.0:
+                es += 0.5 * t.k_radial * delta * delta
         return float(ek + ep + es)
