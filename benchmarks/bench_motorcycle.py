@@ -5,10 +5,12 @@ Builds ``fmus/motorcycle.py`` with pythonfmu into a temporary folder (staging
 does), runs it with fmpy for ``--seconds`` of simulated straight running at 20 m/s and
 prints, per 1 ms step and for two ways of calling it (``fmpy``: ``FMU2Slave`` methods;
 ``master``: fmpy's ctypes functions with preallocated arrays, as the project's master
-``cosim.fmu`` calls them), the process CPU time and the real-time factor, and where the time
-goes (setReal, doStep, getReal). Each step is what a co-simulation master does: one
-setReal of the inputs, doStep, one getReal of the outputs it needs; a speed P
-controller on the drive torque uses the speed read after the previous step. Cases:
+``cosim.fmu`` calls them), the process CPU time and the real-time factor. Each step is
+what a co-simulation master does: one setReal of the inputs, doStep, one getReal of the
+outputs it needs; a speed P controller on the drive torque uses the speed read after
+the previous step. The figure is the CPU time of the plain loop; a second pass of the
+same length with timers around each call gives the CPU time of doStep and the wall
+time split (setReal, doStep, getReal; the timers add about 2 us per step). Cases:
 
 * ``essential``: setReal of drive and steer torque, getReal of 6 controller outputs;
 * ``all inputs``: setReal of all 42 inputs (flat road, zero port loads), same getReal;
@@ -16,6 +18,15 @@ controller on the drive torque uses the speed read after the previous step. Case
   ride's case: the port-wrench path is active);
 * ``all inputs + all outputs``: setReal of all 42, getReal of all 91 outputs (the
   energy and port kinematics are then evaluated every step).
+
+Where the time goes, after each ``master`` case (FMUs with the compiled kernels): the
+CPU time of each part of a step, measured on its own in interleaved rounds (best
+round; this machine's speed varies by tens of per cent from second to second, so the
+parts add up to less than the loop's mean): the FMI call overhead (fmpy's ctypes call
+and pythonfmu's C wrapper: the CPU time of the fmi2* call minus that of the adapter
+method it ends in), the adapter's ``set_real``/``get_real``, and ``do_step``: the
+Pinocchio calls (forwardKinematics, aba, integrate), the three kernels of the step and
+the Python around them; then the lazily evaluated energy and port kinematics.
 
 ``--rev REV`` measures the FMU of another git revision (``git archive`` of
 ``src/cosim`` and ``fmus/motorcycle.py``) for before/after comparisons.
@@ -28,6 +39,7 @@ from __future__ import annotations
 import argparse
 import itertools
 import json
+import math
 import os
 import shutil
 import subprocess
@@ -227,13 +239,21 @@ def bench_fmu(fmu: Path, unzip: str, seconds: float, all_inputs: bool, port_load
 
         def get_outputs() -> float:
             return s.getReal(outs)[i_speed]
-    cpu_step = 0.0
     pc, cpu_clock = time.perf_counter, time.process_time
-    cpu0 = cpu_clock()
-    wall0 = pc()
+    # pass 1, the figure: the plain loop (no timers inside), CPU and wall time
+    cpu0, wall0 = cpu_clock(), pc()
     for k in range(n):
-        t0 = pc()
         values[i_drive] = 47.0 + 100.0 * (20.0 - speed)  # speed P control
+        set_inputs(values)
+        do_step(k * dt)
+        speed = get_outputs()
+    cpu, wall = cpu_clock() - cpu0, pc() - wall0
+    # pass 2, the split: the same loop with timers around each call (which cost about
+    # 2 us per step themselves)
+    t_set = t_step = t_get = cpu_step = 0.0
+    for k in range(n, 2 * n):
+        t0 = pc()
+        values[i_drive] = 47.0 + 100.0 * (20.0 - speed)
         set_inputs(values)
         t1 = pc()
         c1 = cpu_clock()
@@ -245,15 +265,101 @@ def bench_fmu(fmu: Path, unzip: str, seconds: float, all_inputs: bool, port_load
         t_set += t1 - t0
         t_step += t2 - t1
         t_get += t3 - t2
-    cpu = cpu_clock() - cpu0
-    wall = time.perf_counter() - wall0
+    breakdown = where_time_goes(s, ins, values, outs, set_fn, step_fn, get_fn, dt) \
+        if api == "master" else {}
     s.terminate()
     s.freeInstance()
     return {"set_us": 1e6 * t_set / n, "doStep_us": 1e6 * t_step / n,
             "get_us": 1e6 * t_get / n, "n_in": len(ins), "n_out": len(outs),
             "cpu_us": 1e6 * cpu / n, "cpu_doStep_us": 1e6 * cpu_step / n,
             "rtf_cpu": seconds / cpu, "rtf_wall": seconds / wall,
-            "final_speed": speed}
+            "final_speed": speed, "breakdown": breakdown}
+
+
+def _cpu_us(parts: dict[str, object], n: int = 100, rounds: int = 60) -> dict[str, float]:
+    """CPU time (us) of one call of each function in ``parts``: the best over
+    ``rounds`` of ``n`` calls, the parts measured in turn within each round (so that
+    all see the machine in the same states; single runs on this shared machine scatter
+    by 30 %)."""
+    best = dict.fromkeys(parts, math.inf)
+    for _ in range(rounds):
+        for name, fn in parts.items():
+            c0 = time.process_time()
+            for _ in range(n):
+                fn()
+            best[name] = min(best[name], (time.process_time() - c0) / n)
+    return {name: 1e6 * t for name, t in best.items()}
+
+
+def where_time_goes(s, ins: list[int], values: list[float], outs: list[int], set_fn, step_fn,
+                    get_fn, dt: float) -> dict[str, float]:
+    """CPU us per call of the parts of one master step (:func:`_cpu_us`, on the state
+    the run ended in): each FMI call through fmpy's ctypes function and
+    the adapter's Python method it ends in (the difference is the FMI call overhead:
+    ctypes, pythonfmu's C wrapper, the GIL hand-over, its argument lists); within
+    ``do_step``, the model's parts (Pinocchio calls, the kernels). The FMU runs in this
+    process, so its Python objects are reachable (the slave instance, found by the
+    garbage collector); {} for FMUs without the kernels (older revisions)."""
+    import gc
+
+    from fmpy.fmi2 import fmi2Real, fmi2ValueReference
+
+    inst = next((o for o in gc.get_objects()
+                 if type(o).__name__ == "Motorcycle" and hasattr(o, "do_step")), None)
+    if inst is None or not hasattr(getattr(inst, "_model", None), "K"):
+        return {}
+    import pinocchio as pin
+
+    m, d, ev = inst._model, inst._data, inst._outputs
+    kn = sys.modules[type(m).__module__.rsplit(".", 1)[0] + ".kernels"]
+    comp = s.component
+    in_refs = (fmi2ValueReference * len(ins))(*ins)
+    in_vals = (fmi2Real * len(ins))(*values)
+    out_refs = (fmi2ValueReference * len(outs))(*outs)
+    out_vals = (fmi2Real * len(outs))()
+    clock = itertools.count()
+    pm, pd, K, W = m.pin_model, d.pin_data, m.K, d.W
+    a = pin.aba(pm, pd, d.q, d.v, d.tau, d.fext) * 0.0  # zero: the state stays put
+    r = _cpu_us({
+        "fmi2SetReal": lambda: set_fn(comp, in_refs, len(ins), in_vals),
+        "set_real": lambda: inst.set_real(ins, values),
+        "fmi2DoStep": lambda: step_fn(comp, next(clock) * dt, dt, 1),
+        "do_step": lambda: inst.do_step(next(clock) * dt, dt),
+        "fmi2GetReal": lambda: get_fn(comp, out_refs, len(outs), out_vals),
+        "get_real": lambda: inst.get_real(outs),
+        "forwardKinematics": lambda: pin.forwardKinematics(pm, pd, d.q, d.v),
+        "aba": lambda: pin.aba(pm, pd, d.q, d.v, d.tau, d.fext),
+        "integrate": lambda: pin.integrate(pm, d.q, d.dq),
+        "kernel wheels_and_outputs": lambda: kn.wheels_and_outputs(
+            K, d.oMi, d.vJ, d.fext_rows, d.q, d.v, d.z, W, dt),
+        "kernel generalized_forces": lambda: kn.generalized_forces(
+            K, d.oMi, d.q, d.v, d.z, d.fext_rows, W, 0.0),
+        "kernel euler_velocity": lambda: kn.euler_velocity(d.v, a, dt, d.dq),
+        "energy": lambda: ev.energy(d, kinematics_current=True),
+        "kernel port_outputs": lambda: ev.update_ports(d),
+    })
+    parts = ("forwardKinematics", "aba", "integrate", "kernel wheels_and_outputs",
+             "kernel generalized_forces", "kernel euler_velocity")
+    r["do_step Python"] = r["do_step"] - sum(r[k] for k in parts)
+    return r
+
+
+def print_breakdown(r: dict[str, float]) -> None:
+    """One line per part of :func:`where_time_goes`."""
+    over = {k: r[f"fmi2{k}"] - r[py] for k, py in (("SetReal", "set_real"),
+                                                   ("DoStep", "do_step"),
+                                                   ("GetReal", "get_real"))}
+    print(f"  where the time goes (CPU us per call): FMI call overhead (fmpy ctypes + "
+          f"pythonfmu) setReal {over['SetReal']:.1f}, doStep {over['DoStep']:.1f}, getReal "
+          f"{over['GetReal']:.1f}; adapter set_real {r['set_real']:.1f}, get_real "
+          f"{r['get_real']:.1f}; do_step {r['do_step']:.1f} =")
+    print(f"    Pinocchio forwardKinematics {r['forwardKinematics']:.1f} + aba {r['aba']:.1f}"
+          f" + integrate {r['integrate']:.1f}; kernels wheels_and_outputs "
+          f"{r['kernel wheels_and_outputs']:.1f} + generalized_forces "
+          f"{r['kernel generalized_forces']:.1f} + euler_velocity "
+          f"{r['kernel euler_velocity']:.1f}; Python around them {r['do_step Python']:.1f}")
+    print(f"    lazy outputs when read: energy {r['energy']:.1f}, kernel port_outputs "
+          f"{r['kernel port_outputs']:.1f}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -296,6 +402,8 @@ def main(argv: list[str] | None = None) -> int:
                   f"(wall {r['rtf_wall']:.1f}x; wall split: set {r['set_us']:.1f} us, "
                   f"doStep {r['doStep_us']:.1f} us, get {r['get_us']:.1f} us; "
                   f"speed after run {r['final_speed']:.2f} m/s)")
+            if r["breakdown"]:
+                print_breakdown(r["breakdown"])
     return 0
 
 
