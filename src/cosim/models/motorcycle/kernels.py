@@ -121,9 +121,9 @@ def model_constants(model: MotorcycleModel, ports: tuple[str, ...],
     ae = p.aero
     K[K_AERO:K_AERO + 6] = (*ae.centre, 0.5 * ae.rho, ae.CdA, ae.ClA)
     K[K_AERO_ON] = 1.0 if (ae.CdA or ae.ClA) else 0.0
-    K[J_MAIN:J_NV + 1] = (model.j_main, model.j_steer, model.j_rw, model.j_fw, model.iq_fork,
-                   model.iv_fork, model.iq_sa, model.iv_sa, model.iq_steer, model.iv_steer,
-                   model.iv_rw, model.iv_fw, model.nv)
+    K[J_MAIN:J_NV + 1] = (model.j_main, model.j_steer, model.j_rw, model.j_fw,
+                          model.iq_fork, model.iv_fork, model.iq_sa, model.iv_sa,
+                          model.iq_steer, model.iv_steer, model.iv_rw, model.iv_fw, model.nv)
     for i, name in enumerate(ports):
         on_steer = name in steer_ports
         point = model.port_local[name] - (model.steer_origin if on_steer else 0.0)
@@ -133,9 +133,9 @@ def model_constants(model: MotorcycleModel, ports: tuple[str, ...],
 
 
 @njit
-def wheels_and_outputs(K: np.ndarray, oMi: np.ndarray, vJ: np.ndarray,
-                       fext: np.ndarray, q: np.ndarray, v: np.ndarray, z: np.ndarray,
-                       W: np.ndarray, h_step: float) -> None:
+def wheels_and_outputs(K: np.ndarray, oMi: np.ndarray, vJ: np.ndarray, fext: np.ndarray,
+                       q: np.ndarray, v: np.ndarray, z: np.ndarray, W: np.ndarray,
+                       h_step: float) -> None:
     """Both tyres at the forward kinematics in ``oMi``, ``vJ`` with the carcass
     deflections ``z`` (advanced by ``h_step`` (s) first, see ``tyre.evaluate``): results
     into ``W`` (tyre rows, dz/dt), wrenches into the wheel rows of ``fext``; then the
