@@ -210,3 +210,24 @@ def test_joint_angles_invert_the_posture_map(riding) -> None:
         th = rng.uniform(-scale, scale, size=len(body.rm.dof_names))
         q = q_with_angles(body.rm, body.q, th)
         np.testing.assert_allclose(angles_from_q(body.rm, q), th, rtol=1e-9, atol=1e-15)
+
+
+def test_euler_advance_equals_pinocchio_integrate(riding) -> None:
+    """The compiled Lie-group update against ``pin.integrate`` at random configurations
+    and velocities, large and tiny rotations (the series branches) included."""
+    from cosim.models.rider.body import _joint_index_maps
+    from cosim.models.rider.kernels import euler_advance
+
+    m = riding[0].model
+    maps = _joint_index_maps(m)
+    rng = np.random.default_rng(5)
+    for scale in (30.0, 1e-3, 1e-7):
+        q = pin.randomConfiguration(m, -np.ones(m.nq), np.ones(m.nq))
+        v, a = rng.normal(size=(2, m.nv)) * scale
+        h = 1e-3
+        v_ref = v + h * a
+        q_new = np.empty_like(q)
+        euler_advance(q, v, a, h, *maps, q_new)
+        np.testing.assert_allclose(v, v_ref, rtol=1e-15)
+        np.testing.assert_allclose(q_new, pin.integrate(m, q, h * v_ref), rtol=0,
+                                   atol=1e-13)  # fmt: skip

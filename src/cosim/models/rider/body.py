@@ -6,7 +6,8 @@ kinematics of the five motorcycle ports (docs/interfaces.md, world frame ISO 885
 returns the force and torque the rider applies to the motorcycle at each port.
 
 Integration: semi-implicit (symplectic) Euler on the Lie group, v+ = v + h a, q+ = q (+)
-h v+, with h <= ``h_max`` (1 ms default), and the linear joint and wobbling-mass dampers
+h v+ (Pinocchio's ``integrate``, compiled: ``kernels.euler_advance``), with h <=
+``h_max`` (1 ms default), and the linear joint and wobbling-mass dampers
 taken implicitly: (M + h D) (v+ - v) = h (f - D v), which is ABA with an armature h D on
 those DOFs (D diagonal in joint coordinates), so it costs nothing. Without it the trunk
 dampers of table 4 (lumbus 35, thorax 25 Nms/rad) on the abdomen's rigid part
@@ -39,7 +40,12 @@ from cosim.models.mbs.batched import (
 from cosim.models.rider.actuators import DEFINED, TORQUE, ActuatorParams, JointActuators
 from cosim.models.rider.anthropometry import anthropometry
 from cosim.models.rider.contacts import gibbs_from_matrix, law_vector
-from cosim.models.rider.kernels import contact_wrenches, generalised_forces, joint_angles
+from cosim.models.rider.kernels import (
+    contact_wrenches,
+    euler_advance,
+    generalised_forces,
+    joint_angles,
+)
 from cosim.models.rider.model import PORTS, RiderModel, build_model
 from cosim.models.rider.params import RiderParams, load_params
 
@@ -87,6 +93,23 @@ def q_with_angles(rm: RiderModel, q: np.ndarray, angles: np.ndarray) -> np.ndarr
     for k in range(R.shape[0]):
         q[rm.sph_q[k]] = pin.Quaternion(R[k]).coeffs()
     return q
+
+
+def _joint_index_maps(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, v) start indices of the free-flyer and the spherical joints, and (q, v)
+    indices of every angle coordinate (revolute, universal): ``kernels.euler_advance``."""
+    free, sph, lin = [], [], []
+    for j in model.joints[1:]:
+        kind = j.shortname()
+        if kind == "JointModelFreeFlyer":
+            free.append((j.idx_q, j.idx_v))
+        elif kind == "JointModelSpherical":
+            sph.append((j.idx_q, j.idx_v))
+        elif kind in ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelUniversal"):
+            lin.extend((j.idx_q + k, j.idx_v + k) for k in range(j.nq))
+        else:
+            raise ValueError(f"no Euler update for joint type {kind}")
+    return tuple(np.array(x, dtype=np.int64).reshape(-1, 2) for x in (free, sph, lin))
 
 
 def _actuator_params(rm: RiderModel) -> ActuatorParams:
@@ -174,6 +197,7 @@ class RiderBody:
         self._wob_exp = np.array([law.se_ct, law.se_cr, law.se_dt, law.se_dr])
         self._wob_j = np.array([rm.wob_joint[s] for s in rm.wob_segments])
         self._gains = np.zeros((4, len(rm.dof_names)))
+        self._joint_kinds = _joint_index_maps(self.model)
         #: outputs: pelvis joint, head joint, their output points (joint frames)
         self._out_frames = (
             rm.seg_joint["pelvis"], rm.seg_joint["head"], pin.SE3.Identity(),
@@ -372,8 +396,9 @@ class RiderBody:
     def _advance(self, a: np.ndarray, h: float) -> None:
         """Semi-implicit Euler over h with acceleration a."""
         self._anchors[:] = self._anchors_new
-        self.v += h * a
-        self.q = pin.integrate(self.model, self.q, h * self.v)
+        q_new = np.empty_like(self.q)
+        euler_advance(self.q, self.v, a, h, *self._joint_kinds, q_new)
+        self.q = q_new
         self.a = a
 
     # ----------------------------------------------------------------- outputs

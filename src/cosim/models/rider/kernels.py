@@ -65,11 +65,10 @@ def contact_wrenches(
     Writes fJ rows of the contact joints (force and torque on the rider, joint frame)
     and react (5, 6): force and torque (about the port point) on the motorcycle, world.
     """
-    Rp = np.empty((3, 3))
-    R = np.empty((3, 3))
-    Q = np.empty((3, 3))
-    dr, dv, dw, c = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    F, T, arm, wp = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    M = np.empty((3, 3, 3))  # scratch in two allocations: matrices, vectors
+    Rp, R, Q = M[0], M[1], M[2]
+    V = np.empty((8, 3))
+    dr, dv, dw, c, F, T, arm, wp = V[0], V[1], V[2], V[3], V[4], V[5], V[6], V[7]
     pen = 0.0
     radius = seat_p[0]
     for k in range(5):
@@ -262,3 +261,74 @@ def joint_angles(
         out[sph_dof[k, 0]] = x * f
         out[sph_dof[k, 1]] = y * f
         out[sph_dof[k, 2]] = z * f
+
+
+@njit
+def _rotate_by_exp(q: np.ndarray, i: int, wx: float, wy: float, wz: float,
+                   out: np.ndarray) -> None:  # fmt: skip
+    """out[i:i+4] = q[i:i+4] (x) exp(w) (quaternions x, y, z, w; w the rotation vector in
+    the rotated frame), first-order renormalised as Pinocchio does."""
+    th2 = wx * wx + wy * wy + wz * wz
+    if th2 < 1e-8:  # sin(th/2)/th and cos(th/2) by their series (error ~ th^6)
+        s = 0.5 - th2 / 48.0
+        c = 1.0 - th2 / 8.0 + th2 * th2 / 384.0
+    else:
+        th = math.sqrt(th2)
+        s = math.sin(0.5 * th) / th
+        c = math.cos(0.5 * th)
+    px, py, pz, pw = wx * s, wy * s, wz * s, c
+    qx, qy, qz, qw = q[i], q[i + 1], q[i + 2], q[i + 3]
+    x = qw * px + qx * pw + qy * pz - qz * py
+    y = qw * py - qx * pz + qy * pw + qz * px
+    z = qw * pz + qx * py - qy * px + qz * pw
+    w = qw * pw - qx * px - qy * py - qz * pz
+    f = 0.5 * (3.0 - (x * x + y * y + z * z + w * w))
+    out[i], out[i + 1], out[i + 2], out[i + 3] = x * f, y * f, z * f, w * f
+
+
+@njit
+def euler_advance(
+    q: np.ndarray, v: np.ndarray, a: np.ndarray, h: float, free: np.ndarray,
+    spherical: np.ndarray, linear: np.ndarray, q_new: np.ndarray,
+) -> None:  # fmt: skip
+    """Semi-implicit Euler on the Lie group: v += h a (in place), then q_new = q (+) h v
+    (Pinocchio's ``integrate``).
+
+    free (n, 2): (q, v) start indices of the free-flyer joints (q: translation in the
+    parent frame, quaternion x y z w; v: linear and angular velocity, joint frame):
+    M+ = M exp6(h v). spherical (n, 2): the same for spherical joints: quaternion
+    times exp3(h w). linear (n, 2): (q, v) indices of the angle coordinates (revolute,
+    universal): q + h v."""
+    for k in range(v.size):
+        v[k] += h * a[k]
+    for k in range(linear.shape[0]):
+        q_new[linear[k, 0]] = q[linear[k, 0]] + h * v[linear[k, 1]]
+    for k in range(spherical.shape[0]):
+        j = spherical[k, 1]
+        _rotate_by_exp(q, spherical[k, 0], h * v[j], h * v[j + 1], h * v[j + 2], q_new)
+    for k in range(free.shape[0]):
+        i, j = free[k, 0], free[k, 1]
+        ux, uy, uz = h * v[j], h * v[j + 1], h * v[j + 2]
+        wx, wy, wz = h * v[j + 3], h * v[j + 4], h * v[j + 5]
+        # translation of exp6 in the joint frame: V(w) u, V = I + b [w]x + c [w]x^2
+        th2 = wx * wx + wy * wy + wz * wz
+        if th2 < 1e-8:
+            b = 0.5 - th2 / 24.0
+            c = 1.0 / 6.0 - th2 / 120.0
+        else:
+            th = math.sqrt(th2)
+            b = (1.0 - math.cos(th)) / th2
+            c = (th - math.sin(th)) / (th2 * th)
+        cx, cy, cz = wy * uz - wz * uy, wz * ux - wx * uz, wx * uy - wy * ux  # w x u
+        ex, ey, ez = wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx  # w x (w x u)
+        tx, ty, tz = ux + b * cx + c * ex, uy + b * cy + c * ey, uz + b * cz + c * ez
+        # into the parent frame with the rotation of the current quaternion
+        x, y, z, w = q[i + 3], q[i + 4], q[i + 5], q[i + 6]
+        n = 2.0 / (x * x + y * y + z * z + w * w)
+        q_new[i] = q[i] + (1.0 - n * (y * y + z * z)) * tx + n * (x * y - z * w) * ty \
+            + n * (x * z + y * w) * tz
+        q_new[i + 1] = q[i + 1] + n * (x * y + z * w) * tx + (1.0 - n * (x * x + z * z)) * ty \
+            + n * (y * z - x * w) * tz
+        q_new[i + 2] = q[i + 2] + n * (x * z - y * w) * tx + n * (y * z + x * w) * ty \
+            + (1.0 - n * (x * x + y * y)) * tz
+        _rotate_by_exp(q, i + 3, wx, wy, wz, q_new)
