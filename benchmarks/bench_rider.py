@@ -12,10 +12,10 @@ port outputs or (b) every output read. Two masters:
 
 Times are CPU time of this process per step (``time.process_time``, the best of five
 consecutive blocks; the machine is shared, wall time is printed beside it), real-time
-factor = 1 ms / CPU time per step. Then where the
-time goes: the model step alone (``RiderBody.step``) split into its parts (Pinocchio's
-ABA, forward kinematics and integrate; the two compiled kernels of
-``cosim.models.rider.kernels``), the output evaluation and the FMI call overhead.
+factor = 1 ms / CPU time per step. Then where the time goes: the model step alone
+(``RiderBody.step``) split into its parts (Pinocchio's ABA and forward kinematics; the
+compiled kernels of ``cosim.models.rider.kernels``), the output evaluation and the FMI
+call overhead.
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ from cosim.build import FmuSource, build_one
 from cosim.fmu import FmuInstance, ModelInfo
 from cosim.models.rider.body import PortKinematics, RiderBody
 from cosim.models.rider.init import initialise
-from cosim.models.rider.kernels import contact_wrenches, generalised_forces
+from cosim.models.rider.kernels import contact_wrenches, euler_advance, generalised_forces
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -193,6 +193,11 @@ def bench_model(n: int = 500) -> dict[str, float]:
                            act.set_value, act.q0, act.torque_in, act.bias, 1e-3,
                            act.integ.copy(), act.tau, body.tau)
 
+    maps, q_new, v, a = body._joint_kinds, np.empty_like(body.q), body.v.copy(), body.a
+
+    def euler() -> None:
+        euler_advance(body.q, v, a, 1e-3, *maps, q_new)
+
     return {
         "step_moving_us": t(step_moving),
         "contacts_us": t(contacts),
@@ -203,7 +208,7 @@ def bench_model(n: int = 500) -> dict[str, float]:
         "outputs_us": t(body.outputs),
         "aba_us": t(lambda: pin.aba(m, d, body.q, body.v, body.tau, body.fext)),
         "fk_us": t(lambda: pin.forwardKinematics(m, d, body.q, body.v)),
-        "integrate_us": t(lambda: pin.integrate(m, body.q, body.v * 1e-3)),
+        "integrate_us": t(euler),
         "nv": float(m.nv),
     }
 
@@ -232,9 +237,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         f"    Pinocchio: ABA {mdl['aba_us']:.0f} us, forward kinematics {mdl['fk_us']:.0f} "
-        f"us, integrate {mdl['integrate_us']:.0f} us; compiled kernels: contacts "
-        f"{mdl['contacts_us']:.1f} us, joints + wobbling masses {mdl['forces_us']:.1f} us "
-        f"(numba dispatch included); the rest is Python glue"
+        f"us; compiled kernels (numba dispatch included): contacts "
+        f"{mdl['contacts_us']:.1f} us, joints + wobbling masses {mdl['forces_us']:.1f} us, "
+        f"Euler update {mdl['integrate_us']:.1f} us; the rest is Python glue"
     )
     best = max(r["rtf"] for r in res)
     print(
