@@ -1,17 +1,21 @@
 """The one place the physics hot paths get compiled: ``njit`` = numba's nopython JIT
 with the project's options.
 
-Options: ``cache=True`` (the machine code is kept in ``__pycache__`` beside the source,
-so only the first process on a machine pays the compile time, about a second per
-kernel), ``nogil=True`` (kernels release the GIL: FMUs stepped from other threads are
-not serialised), ``fastmath=False`` (IEEE semantics: the kernels must agree with the
-numpy reference implementations in the tests to rounding). ``boundscheck`` stays off.
+Options: ``cache=True``, ``nogil=True`` (kernels release the GIL: FMUs stepped from
+other threads are not serialised), ``fastmath=False`` (IEEE semantics: the kernels must
+agree with the numpy reference implementations in the tests to rounding).
+``boundscheck`` stays off.
 
-numba checks a cached kernel only against its own source file, not against the
-compiled functions it calls from other files: editing a law in one module would leave
-a stale kernel of another. So at import this module compares a digest of every source
-file of ``cosim.models`` with the one the caches were built from and drops all cached
-kernels of the package when it differs.
+Cache: numba keeps compiled kernels beside their source and checks each against its
+own file only. Neither suits this package: a kernel goes stale when a law it calls
+from another file changes, and an FMU extracted to a new temporary folder by another
+tool would compile again (about 10 s) at every run. So kernels of ``cosim.models`` are
+cached by ``PackageCacheLocator`` under ``<user cache>/cosim/numba/<digest>/``, where
+the digest covers every source file of the package copy the kernel comes from: any
+change anywhere in the package means a fresh cache, and identical copies (the source
+tree, the copy bundled in each FMU, wherever extracted) share one. The user cache is
+``$COSIM_NUMBA_CACHE``, else ``$XDG_CACHE_HOME/cosim/numba``, else
+``~/.cache/cosim/numba``; when it is not writable numba's own locators take over.
 
 Kernels take and return numpy arrays and floats only; the callers keep their
 state in preallocated arrays and pass them in (no numba objects cross the API).
@@ -19,20 +23,41 @@ state in preallocated arrays and pass them in (no numba objects cross the API).
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import logging
+import os
+import shutil
 from pathlib import Path
 
 import numba
+from numba.core import caching
 
 logger = logging.getLogger(__name__)
 
-MODELS = Path(__file__).resolve().parents[1]  #: the cosim.models package
-STAMP = MODELS / "__pycache__" / "numba_sources.sha256"
+KEEP_VERSIONS = 8  #: cache folders of other package versions kept (most recent first)
 
 
-def sources_digest(root: Path = MODELS) -> str:
-    """SHA-256 over the paths and contents of the package's .py files."""
+def cache_root() -> Path:
+    """The folder under which each package version gets its kernel cache."""
+    if os.environ.get("COSIM_NUMBA_CACHE"):
+        return Path(os.environ["COSIM_NUMBA_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "cosim" / "numba"
+
+
+def package_root(py_file: str | Path) -> Path | None:
+    """The ``cosim/models`` folder a source file belongs to (any copy), or None."""
+    p = Path(py_file).resolve()
+    for parent in p.parents:
+        if parent.name == "models" and parent.parent.name == "cosim":
+            return parent
+    return None
+
+
+@functools.cache
+def sources_digest(root: Path) -> str:
+    """SHA-256 over the relative paths and contents of the package's .py files."""
     h = hashlib.sha256()
     for f in sorted(root.rglob("*.py")):
         h.update(f.relative_to(root).as_posix().encode())
@@ -40,28 +65,68 @@ def sources_digest(root: Path = MODELS) -> str:
     return h.hexdigest()
 
 
-def drop_stale_caches(root: Path = MODELS, stamp: Path = STAMP) -> bool:
-    """Delete the package's numba cache files (*.nbi, *.nbc) if the sources changed
-    since they were built; returns True when it did. A read-only install keeps its
-    caches as they are (numba then compiles in memory)."""
-    digest = sources_digest(root)
+def _prune(root: Path, keep: Path) -> None:
+    """Remove all but the ``KEEP_VERSIONS`` most recently used version folders."""
     try:
-        if stamp.read_text() == digest:
-            return False
+        others = sorted((d for d in root.iterdir() if d.is_dir() and d != keep),
+                        key=lambda d: d.stat().st_mtime, reverse=True)  # fmt: skip
     except OSError:
-        pass
-    try:
-        for f in root.rglob("__pycache__/*.nb[ic]"):
-            f.unlink(missing_ok=True)
-        stamp.parent.mkdir(exist_ok=True)
-        stamp.write_text(digest)
-    except OSError as exc:
-        logger.debug("numba caches of %s not refreshed: %s", root, exc)
+        return
+    for d in others[KEEP_VERSIONS - 1 :]:
+        shutil.rmtree(d, ignore_errors=True)
+
+
+class PackageCacheLocator(caching._CacheLocator):
+    """numba cache locator for kernels of ``cosim.models``: one folder per package
+    content digest (see the module doc); other files are left to numba's locators."""
+
+    def __init__(self, py_func, py_file: str, root: Path) -> None:
+        self._lineno = py_func.__code__.co_firstlineno
+        self._digest = sources_digest(root)
+        self._version_dir = cache_root() / self._digest[:20]
+        rel = Path(py_file).resolve().parent.relative_to(root)
+        self._cache_path = str(self._version_dir / rel)
+
+    def get_cache_path(self) -> str:
+        return self._cache_path
+
+    def get_source_stamp(self) -> str:
+        return self._digest
+
+    def get_disambiguator(self) -> str:
+        return str(self._lineno)
+
+    @classmethod
+    def from_function(cls, py_func, py_file):
+        root = package_root(py_file) if os.path.exists(py_file) else None
+        if root is None:
+            return None
+        self = cls(py_func, py_file, root)
+        fresh = not self._version_dir.exists()
+        try:
+            self.ensure_cache_path()
+        except OSError as exc:
+            logger.debug("numba cache %s not usable (%s): numba's own locators", self._cache_path,
+                         exc)  # fmt: skip
+            return None
+        if fresh:
+            _prune(self._version_dir.parent, self._version_dir)
+        return self
+
+
+def _register() -> bool:
+    """Put ``PackageCacheLocator`` first in numba's locator list (once)."""
+    impl = getattr(caching, "CacheImpl", None) or getattr(caching, "_CacheImpl", None)
+    classes = getattr(impl, "_locator_classes", None)
+    if not isinstance(classes, list):
+        logger.warning("numba %s: no cache locator hook; kernels cached by numba's defaults",
+                       numba.__version__)  # fmt: skip
         return False
-    logger.debug("sources of %s changed: numba caches dropped", root)
+    if PackageCacheLocator not in classes:
+        classes.insert(0, PackageCacheLocator)
     return True
 
 
-drop_stale_caches()
+_register()
 
 njit = numba.njit(cache=True, nogil=True, fastmath=False)
