@@ -110,6 +110,9 @@ class PackageCacheLocator(caching._CacheLocator):
                          exc)  # fmt: skip
             return None
         if fresh:
+            logger.warning("first run of this version of cosim.models on this machine: "
+                           "numba compiles the physics kernels (about 15 s, once; cached "
+                           "in %s)", self._version_dir)  # fmt: skip
             _prune(self._version_dir.parent, self._version_dir)
         return self
 
