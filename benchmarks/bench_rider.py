@@ -36,7 +36,7 @@ from cosim.build import FmuSource, build_one
 from cosim.fmu import FmuInstance, ModelInfo
 from cosim.models.rider.body import PortKinematics, RiderBody
 from cosim.models.rider.init import initialise
-from cosim.models.rider.kernels import contact_wrenches, euler_advance, generalised_forces
+from cosim.models.rider.kernels import euler_advance, evaluate
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -179,19 +179,13 @@ def bench_model(n: int = 500) -> dict[str, float]:
         body.act.set_value[arm] = sv0 + 0.01 * np.sin(2 * np.pi * i * 1e-3)
         body.step(1e-3, moving[i % n])
 
-    act, rm = body.act, body.rm
-
-    def contacts() -> None:
-        contact_wrenches(body._oM, body._vJ, body._fJ, body._cj_idx, body._pts_local,
-                         body._ports, 0.0, body.R_off, body._seat_p, body._grip_p,
-                         body._peg_p, 1e-3, body._anchors, body._anchors_new, body._react)
+    act = body.act
 
     def forces() -> None:
-        generalised_forces(body.q, body.v, body._liR, rm.sph_q, rm.sph_dof, rm.ang_q,
-                           rm.ang_dof, rm.dof_v, rm.wob_q, rm.wob_v, body._wob_j,
-                           body._wob_coef, body._wob_exp, body._gains, act.mode,
-                           act.set_value, act.q0, act.torque_in, act.bias, 1e-3,
-                           act.integ.copy(), act.tau, body.tau)
+        evaluate(body._oM, body._vJ, body._fJ, body._liR, body.q, body.v, body.tau.copy(),
+                 body._ports, 0.0, body.R_off, 1e-3, body._layout, body._consts,
+                 body._work.copy(), act.mode, act.set_value, act.q0, act.torque_in,
+                 act.bias, body.disturbance, act.integ.copy(), act.tau)
 
     maps, q_new, v, a = body._joint_kinds, np.empty_like(body.q), body.v.copy(), body.a
 
@@ -200,7 +194,6 @@ def bench_model(n: int = 500) -> dict[str, float]:
 
     return {
         "step_moving_us": t(step_moving),
-        "contacts_us": t(contacts),
         "forces_us": t(forces),
         "step_us": t(lambda: body.step(1e-3, ports)),
         "set_ports_us": t(lambda: body.set_port_rows(rows)),
@@ -237,9 +230,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     print(
         f"    Pinocchio: ABA {mdl['aba_us']:.0f} us, forward kinematics {mdl['fk_us']:.0f} "
-        f"us; compiled kernels (numba dispatch included): contacts "
-        f"{mdl['contacts_us']:.1f} us, joints + wobbling masses {mdl['forces_us']:.1f} us, "
-        f"Euler update {mdl['integrate_us']:.1f} us; the rest is Python glue"
+        f"us; compiled kernels (numba dispatch included): contacts, joints and wobbling "
+        f"masses {mdl['forces_us']:.1f} us, Euler update {mdl['integrate_us']:.1f} us; the "
+        f"rest is Python glue"
     )
     best = max(r["rtf"] for r in res)
     print(

@@ -231,3 +231,20 @@ def test_euler_advance_equals_pinocchio_integrate(riding) -> None:
         np.testing.assert_allclose(v, v_ref, rtol=1e-15)
         np.testing.assert_allclose(q_new, pin.integrate(m, q, h * v_ref), rtol=0,
                                    atol=1e-13)  # fmt: skip
+
+
+def test_packed_arrays_are_rebound_in_a_copy(riding) -> None:
+    """A copy's anchors, reactions and coefficients are views of its own work and
+    constant arrays: a strength change of the copy reaches its kernel only."""
+    body = riding[0]
+    c = copy.deepcopy(body)
+    for name in RiderBody._PACKED:
+        base = c._work if name in ("_anchors", "_anchors_new", "_react") else c._consts
+        assert np.shares_memory(getattr(c, name), base), name
+        assert not np.shares_memory(getattr(c, name), body._consts), name
+    seat_cz = body._seat_p[1]
+    c.set_strength(2.0 * body.strength)
+    k = 2.0 ** body.params.tissue_exponent
+    assert c._seat_p[1] == pytest.approx(k * seat_cz) and body._seat_p[1] == seat_cz
+    c.peg_anchor = [[0.01, 0.02], [0.03, 0.04]]
+    assert c._work[2:6].tolist() == [0.01, 0.02, 0.03, 0.04]

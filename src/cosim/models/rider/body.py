@@ -39,12 +39,14 @@ from cosim.models.mbs.batched import (
 )
 from cosim.models.rider.actuators import DEFINED, TORQUE, ActuatorParams, JointActuators
 from cosim.models.rider.anthropometry import anthropometry
-from cosim.models.rider.contacts import gibbs_from_matrix, law_vector
+from cosim.models.rider.contacts import SEAT_FIELDS, gibbs_from_matrix, law_vector
 from cosim.models.rider.kernels import (
-    contact_wrenches,
+    constant_views,
     euler_advance,
-    generalised_forces,
+    evaluate,
     joint_angles,
+    pack_constants,
+    pack_layout,
 )
 from cosim.models.rider.model import PORTS, RiderModel, build_model
 from cosim.models.rider.params import RiderParams, load_params
@@ -149,8 +151,11 @@ class RiderBody:
         self.a = np.zeros(m.nv)
         self.tau = np.zeros(m.nv)
         self.act = JointActuators(_actuator_params(self.rm), strength)
-        self._anchors = np.zeros(6)  #: seat (x, y), feet (x, y) x 2: see the properties
-        self._anchors_new = np.zeros(6)  #: the same at the end of the step being taken
+        #: the kernel's work array: anchors (seat x, y; feet x, y x 2; see the properties),
+        #: the same at the end of the step being taken, the port reactions (5 x 6, world)
+        self._work = np.zeros(42)
+        self._bind_work_views()
+        self._seat_p = np.zeros(len(SEAT_FIELDS))  #: seat law vector (strength-scaled)
         self.set_strength(strength)
         defined = set(self.params.defined_motion)
         self.defined_modes = np.array(
@@ -189,20 +194,36 @@ class RiderBody:
         self._cj_idx = np.array(self._cj)
         self._ports = np.zeros((5, 13))  #: port rows (r, q wxyz, v, w), world
         self._ports[:, 3] = 1.0
-        self._react = np.zeros((5, 6))  #: last evaluation's port reactions, world
-        self._grip_p = law_vector(self.params.grip)
-        self._peg_p = law_vector(self.params.peg)
         law = rm.wob_law
-        self._wob_coef = np.array([law.c6, law.cnl6, law.d6, law.dnl6])
-        self._wob_exp = np.array([law.se_ct, law.se_cr, law.se_dt, law.se_dr])
         self._wob_j = np.array([rm.wob_joint[s] for s in rm.wob_segments])
-        self._gains = np.zeros((4, len(rm.dof_names)))
+        self._layout = pack_layout(self._cj_idx, rm.sph_q, rm.sph_dof, rm.ang_q, rm.ang_dof,
+                                   rm.dof_v, rm.wob_q, rm.wob_v, self._wob_j, self._lumbus)
+        self._consts = pack_constants(
+            self._pts_local, self._seat_p, law_vector(self.params.grip),
+            law_vector(self.params.peg), [law.se_ct, law.se_cr, law.se_dt, law.se_dr],
+            np.zeros((4, len(rm.dof_names))), [law.c6, law.cnl6, law.d6, law.dnl6],
+        )  # fmt: skip
+        self._bind_const_views()
         self._joint_kinds = _joint_index_maps(self.model)
         #: outputs: pelvis joint, head joint, their output points (joint frames)
         self._out_frames = (
             rm.seg_joint["pelvis"], rm.seg_joint["head"], pin.SE3.Identity(),
             pin.SE3(np.eye(3), np.asarray(rm.anthro.segments["head"].com, float)),
         )  # fmt: skip
+
+    #: attributes that are views into ``_work`` and ``_consts`` (rebound after a copy)
+    _PACKED = ("_anchors", "_anchors_new", "_react", "_pts_local", "_seat_p", "_grip_p",
+               "_peg_p", "_wob_exp", "_gains", "_wob_coef")
+
+    def _bind_work_views(self) -> None:
+        w = self._work
+        self._anchors, self._anchors_new, self._react = w[0:6], w[6:12], w[12:42].reshape(5, 6)
+
+    def _bind_const_views(self) -> None:
+        v = constant_views(self._consts, len(self.rm.dof_names), len(self.rm.wob_segments))
+        self._pts_local, self._seat_p, self._grip_p, self._peg_p = (
+            v["points"], v["seat"], v["grip"], v["peg"])
+        self._wob_exp, self._gains, self._wob_coef = v["wob_exp"], v["gains"], v["wob_coef"]
 
     def _bind_views(self) -> None:
         """The views into ``data`` and ``fext`` (again after a copy: see __setstate__)."""
@@ -220,13 +241,15 @@ class RiderBody:
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        for k in _VIEWS:  # views into the C++ buffers of this instance's data and fext
-            state.pop(k, None)
+        for k in _VIEWS + self._PACKED:  # views: into the C++ buffers of this instance's
+            state.pop(k, None)  # data and fext, into its work and constant arrays
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._bind_views()
+        self._bind_work_views()
+        self._bind_const_views()
 
     def _check_views(self) -> None:
         """The buffer views must read what Pinocchio's accessors return (layout check).
@@ -259,7 +282,7 @@ class RiderBody:
         seat = self.params.seat
         k = float(strength) ** self.params.tissue_exponent
         self.seat = dataclasses.replace(seat, C_z=seat.C_z * k, D_z=seat.D_z * k)
-        self._seat_p = law_vector(self.seat)
+        self._seat_p[:] = law_vector(self.seat)
 
     @property
     def joint_angles(self) -> np.ndarray:
@@ -324,18 +347,12 @@ class RiderBody:
         two compiled kernels of ``kernels``, one ABA."""
         m, d, q, v = self.model, self.data, self.q, self.v
         pin.forwardKinematics(m, d, q, v)
-        self.seat_penetration = contact_wrenches(
-            self._oM, self._vJ, self._fJ, self._cj_idx, self._pts_local, self._ports, s_ext,
-            self.R_off, self._seat_p, self._grip_p, self._peg_p, h, self._anchors,
-            self._anchors_new, self._react,
-        )  # fmt: skip
-        act, rm = self.act, self.rm
-        act.bias[self._lumbus] = self.disturbance
         self._update_law(h)
-        generalised_forces(
-            q, v, self._liR, rm.sph_q, rm.sph_dof, rm.ang_q, rm.ang_dof, rm.dof_v, rm.wob_q,
-            rm.wob_v, self._wob_j, self._wob_coef, self._wob_exp, self._gains, act.mode,
-            act.set_value, act.q0, act.torque_in, act.bias, h, act.integ, act.tau, self.tau,
+        act = self.act
+        self.seat_penetration = evaluate(
+            self._oM, self._vJ, self._fJ, self._liR, q, v, self.tau, self._ports, s_ext,
+            self.R_off, h, self._layout, self._consts, self._work, act.mode, act.set_value,
+            act.q0, act.torque_in, act.bias, self.disturbance, act.integ, act.tau,
         )  # fmt: skip
         return pin.aba(m, d, q, v, self.tau, self.fext)
 

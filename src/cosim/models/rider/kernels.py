@@ -332,3 +332,104 @@ def euler_advance(
         q_new[i + 2] = q[i + 2] + n * (x * z - y * w) * tx + n * (y * z + x * w) * ty \
             + (1.0 - n * (x * x + y * y)) * tz
         _rotate_by_exp(q, i + 3, wx, wy, wz, q_new)
+
+
+# -- one call per evaluation ------------------------------------------------------------
+# numba's dispatch costs ~0.25 us per argument; ``evaluate`` takes the constant index
+# maps and coefficients packed into one int and one float array (``pack_layout``,
+# ``pack_constants``), and calls the two kernels above without dispatch.
+
+
+def pack_layout(
+    contact_joints: np.ndarray, sph_q: np.ndarray, sph_dof: np.ndarray, ang_q: np.ndarray,
+    ang_dof: np.ndarray, dof_v: np.ndarray, wob_q: np.ndarray, wob_v: np.ndarray,
+    wob_j: np.ndarray, lumbus: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """The index maps of ``evaluate`` as one int64 array: the counts (spherical joints,
+    angle coordinates, DOFs, wobblers), then each map flattened in this order."""
+    parts = (contact_joints, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j,
+             lumbus)  # fmt: skip
+    head = [sph_q.shape[0], ang_q.shape[0], dof_v.shape[0], wob_q.shape[0]]
+    return np.concatenate([np.array(head)] + [np.asarray(p).ravel() for p in parts]).astype(
+        np.int64)
+
+
+@njit
+def _unpack_layout(L: np.ndarray):
+    nsph, nang, ndof, nw = L[0], L[1], L[2], L[3]
+    o = 4
+    cj = L[o : o + 5]
+    o += 5
+    sph_q = L[o : o + 4 * nsph].reshape((nsph, 4))
+    o += 4 * nsph
+    sph_dof = L[o : o + 3 * nsph].reshape((nsph, 3))
+    o += 3 * nsph
+    ang_q = L[o : o + nang]
+    o += nang
+    ang_dof = L[o : o + nang]
+    o += nang
+    dof_v = L[o : o + ndof]
+    o += ndof
+    wob_q = L[o : o + 7 * nw].reshape((nw, 7))
+    o += 7 * nw
+    wob_v = L[o : o + 6 * nw].reshape((nw, 6))
+    o += 6 * nw
+    wob_j = L[o : o + nw]
+    o += nw
+    lumbus = L[o : o + 3]
+    return cj, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j, lumbus
+
+
+#: float constants of ``evaluate``: offsets of the fixed-size blocks
+C_POINTS, C_SEAT, C_GRIP, C_PEG, C_WOB_EXP, C_GAINS = 0, 15, 23, 27, 32, 36
+
+
+def pack_constants(points: np.ndarray, seat_p: np.ndarray, grip_p: np.ndarray,
+                   peg_p: np.ndarray, wob_exp: np.ndarray, gains: np.ndarray,
+                   wob_coef: np.ndarray) -> np.ndarray:  # fmt: skip
+    """The coefficients of ``evaluate`` as one float array, blocks at ``C_*``: contact
+    points (5, 3), seat, grip and peg law vectors, wobbler exponents (4,), actuator
+    gains (4, ndof), then the wobbler coefficients (4, nw, 6). Refresh a block in place
+    when its values change (``constant_views``)."""
+    parts = (points, seat_p, grip_p, peg_p, wob_exp, gains, wob_coef)
+    return np.concatenate([np.asarray(p, float).ravel() for p in parts])
+
+
+def constant_views(C: np.ndarray, ndof: int, nw: int) -> dict[str, np.ndarray]:
+    """Writable views of the blocks of a ``pack_constants`` array, by name."""
+    g1 = C_GAINS + 4 * ndof
+    return {"points": C[C_POINTS:C_SEAT].reshape(5, 3), "seat": C[C_SEAT:C_GRIP],
+            "grip": C[C_GRIP:C_PEG], "peg": C[C_PEG:C_WOB_EXP],
+            "wob_exp": C[C_WOB_EXP:C_GAINS], "gains": C[C_GAINS:g1].reshape(4, ndof),
+            "wob_coef": C[g1 : g1 + 24 * nw].reshape(4, nw, 6)}  # fmt: skip
+
+
+@njit
+def evaluate(
+    oM: np.ndarray, vJ: np.ndarray, fJ: np.ndarray, liR: np.ndarray, q: np.ndarray,
+    v: np.ndarray, tau: np.ndarray, ports: np.ndarray, s_ext: float, R_off: np.ndarray,
+    h: float, layout: np.ndarray, consts: np.ndarray, work: np.ndarray, mode: np.ndarray,
+    set_value: np.ndarray, q0: np.ndarray, torque_in: np.ndarray, bias: np.ndarray,
+    disturbance: np.ndarray, integ: np.ndarray, act_tau: np.ndarray,
+) -> float:  # fmt: skip
+    """``contact_wrenches`` then ``generalised_forces`` in one call; returns the seat
+    penetration (m). work (42,): the anchors (6), the new anchors (6), the port
+    reactions (5 x 6). The lumbus disturbance (N m) is written into bias first."""
+    cj, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j, lumbus = _unpack_layout(
+        layout)
+    ndof, nw = layout[2], layout[3]
+    g1 = C_GAINS + 4 * ndof
+    pen = contact_wrenches(
+        oM, vJ, fJ, cj, consts[C_POINTS:C_SEAT].reshape((5, 3)), ports, s_ext, R_off,
+        consts[C_SEAT:C_GRIP], consts[C_GRIP:C_PEG], consts[C_PEG:C_WOB_EXP], h,
+        work[0:6], work[6:12], work[12:42].reshape((5, 6)),
+    )  # fmt: skip
+    for a in range(3):
+        bias[lumbus[a]] = disturbance[a]
+    generalised_forces(
+        q, v, liR, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j,
+        consts[g1 : g1 + 24 * nw].reshape((4, nw, 6)), consts[C_WOB_EXP:C_GAINS],
+        consts[C_GAINS:g1].reshape((4, ndof)), mode, set_value, q0, torque_in, bias, h,
+        integ, act_tau, tau,
+    )  # fmt: skip
+    return pen
