@@ -17,11 +17,14 @@ pegs), settled to static equilibrium with the ports at rest, and given the saddl
 velocity. FMU state (``--handle-state``) includes the mechanical and controller state.
 
 Speed: inputs and outputs live in flat arrays; ``get_real``/``set_real`` are table
-look-ups by value reference; the body outputs (accelerations, CoM, joint angles and
-torques) are evaluated only when one of them is read after a step.
+look-ups by value reference (a run of inputs is one ``struct`` write); the body outputs
+(accelerations, CoM, joint angles and torques) are evaluated only when one of them is
+read after a step.
 """
 
 from __future__ import annotations
+
+import struct
 
 import numpy as np
 from pythonfmu import Boolean, Fmi2Causality, Fmi2Slave, Fmi2Variability, String
@@ -127,7 +130,8 @@ class RiderBody(Fmi2Slave):
         self.strength = 1.0
         self.h_max = 1e-3
         self.set_relative = True
-        self._u = np.array([v[3] for v in INPUTS])
+        self._u = np.array([v[3] for v in INPUTS])  #: inputs; written in place only
+        self._u_bytes = memoryview(self._u).cast("B")
         self._y = np.zeros(len(OUTPUTS))
         self._body: RiderBodyModel | None = None
         self._stale = False
@@ -213,9 +217,15 @@ class RiderBody(Fmi2Slave):
                     idx = _as_index([self._vr_in[vr] for vr in vrs])
                 except (AttributeError, KeyError):
                     return super().set_real(vrs, values)
+                if type(idx) is slice:  # a run: one struct write (3x faster than numpy's
+                    # conversion of the list) at its byte offset
+                    idx = (struct.Struct(f"{idx.stop - idx.start}d"), 8 * idx.start)
                 self._req_in[tuple(vrs)] = idx
             self._last_in = (list(vrs), idx)
-        self._u[idx] = values
+        if type(idx) is tuple:
+            idx[0].pack_into(self._u_bytes, idx[1], *values)
+        else:
+            self._u[idx] = values
 
     # -- simulation ------------------------------------------------------------------
     def _ports(self) -> PortKinematics:
@@ -297,6 +307,6 @@ class RiderBody(Fmi2Slave):
             b.act.set_value = np.array(internal["set"])
             b.seat_anchor = tuple(internal["seat_anchor"])
             b.peg_anchor = np.array(internal["peg_anchor"])
-            self._u = np.array(internal["u"])
+            self._u[:] = internal["u"]
             self._y = np.array(internal["y"])
             self._stale = False

@@ -98,3 +98,32 @@ def test_fmu_state_round_trip() -> None:
     for i in range(50):
         inst.do_step(i * 1e-3, 1e-3)
     assert inst.get_real(outs) == y1
+
+
+def test_fast_input_paths_equal_pythonfmus_generic_path(fmu: Path) -> None:
+    """Inputs written through the adapter's run (struct) and index paths read back
+    through pythonfmu's generic per-variable getters."""
+    md = read_model_description(str(fmu), validate=False)
+    ins = [v.valueReference for v in md.modelVariables if v.causality == "input"]
+    f = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(fmu)), instanceName="io",
+                  modelIdentifier=md.coSimulation.modelIdentifier)  # fmt: skip
+    f.instantiate()
+    f.setupExperiment(startTime=0.0)
+    f.enterInitializationMode()
+    f.exitInitializationMode()
+    rng = np.random.default_rng(3)
+    run = rng.normal(size=len(ins)).tolist()
+    f.setReal(ins, run)  # one run: the struct path
+    assert f.getReal(ins) == run
+    part = [int(i) for i in rng.permutation(len(ins))[:20]]
+    some = rng.normal(size=20).tolist()
+    f.setReal([ins[i] for i in part], some)  # scattered: the index path
+    expect = list(run)
+    for i, x in zip(part, some, strict=True):
+        expect[i] = x
+    assert f.getReal(ins) == expect
+    f.setReal(ins[5:9], [1.0, 2.0, 3.0, 4.0])  # a run not at the start: the byte offset
+    expect[5:9] = [1.0, 2.0, 3.0, 4.0]
+    assert f.getReal(ins) == expect
+    f.terminate()
+    f.freeInstance()
