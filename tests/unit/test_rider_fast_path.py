@@ -13,10 +13,8 @@ import pytest
 from cosim.models.mbs.batched import (
     buffer_view,
     quat_wxyz_to_matrix,
-    quat_wxyz_to_matrix_normalised,
     quat_xyzw_to_matrix,
     rotvec_to_matrix,
-    skew,
 )
 from cosim.models.rider.actuators import DEFINED, TORQUE
 from cosim.models.rider.body import PortKinematics, RiderBody
@@ -174,13 +172,7 @@ def test_joint_errors_are_the_kernel_errors(riding) -> None:
                                rtol=1e-12, atol=1e-12)  # fmt: skip
 
 
-def test_batched_helpers() -> None:
-    rng = np.random.default_rng(3)
-    q = rng.normal(size=(6, 4))
-    R = quat_wxyz_to_matrix(q / np.linalg.norm(q, axis=1, keepdims=True))
-    np.testing.assert_allclose(quat_wxyz_to_matrix_normalised(q), R, atol=1e-15)
-    w, x = rng.normal(size=(2, 6, 3))
-    np.testing.assert_allclose((skew(w) @ x[:, :, None])[:, :, 0], np.cross(w, x), atol=1e-15)
+def test_buffer_view() -> None:
     data = np.arange(40.0).reshape(5, 8)
     view = buffer_view(data[0, 1:], data[1, 1:], 5, 3)
     np.testing.assert_array_equal(view, data[:, 1:4])

@@ -173,7 +173,6 @@ class RiderBody:
         self._pts_local = np.vstack(
             [self.rm.seat_centre[None, :], self.rm.hand_point, self.rm.foot_point]
         )
-        self._cj = self.rm.contact_joint
         self.port_F = np.zeros((5, 3))  #: N, force on the motorcycle at each port, world
         self.port_T = np.zeros((5, 3))  #: N m, torque on the motorcycle at each port, world
         self.port_W = np.zeros((5, 6))  #: [port_F, port_T] per port
@@ -191,13 +190,14 @@ class RiderBody:
         forwardKinematics) and into ``fext``, which the kernels read and write."""
         rm = self.rm
         self._bind_views()
-        self._cj_idx = np.array(self._cj)
         self._ports = np.zeros((5, 13))  #: port rows (r, q wxyz, v, w), world
         self._ports[:, 3] = 1.0
         law = rm.wob_law
-        self._wob_j = np.array([rm.wob_joint[s] for s in rm.wob_segments])
-        self._layout = pack_layout(self._cj_idx, rm.sph_q, rm.sph_dof, rm.ang_q, rm.ang_dof,
-                                   rm.dof_v, rm.wob_q, rm.wob_v, self._wob_j, self._lumbus)
+        self._layout = pack_layout(
+            np.array(rm.contact_joint), rm.sph_q, rm.sph_dof, rm.ang_q, rm.ang_dof, rm.dof_v,
+            rm.wob_q, rm.wob_v, np.array([rm.wob_joint[s] for s in rm.wob_segments]),
+            self._lumbus,
+        )  # fmt: skip
         self._consts = pack_constants(
             self._pts_local, self._seat_p, law_vector(self.params.grip),
             law_vector(self.params.peg), [law.se_ct, law.se_cr, law.se_dt, law.se_dr],

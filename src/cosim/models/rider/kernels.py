@@ -29,19 +29,18 @@ SEAT, HAND_LEFT, HAND_RIGHT, FOOT_LEFT, FOOT_RIGHT = range(5)  #: contact rows (
 
 
 @njit
-def _port_frame(P: np.ndarray, Rp: np.ndarray) -> None:
-    """Rotation (port -> world) of a port row's quaternion, normalised, into Rp."""
-    w, x, y, z = P[3], P[4], P[5], P[6]
+def _quat_to_matrix(w: float, x: float, y: float, z: float, R: np.ndarray) -> None:
+    """Rotation of the quaternion (w, x, y, z), normalised, into R (3, 3)."""
     s = 2.0 / (w * w + x * x + y * y + z * z)
-    Rp[0, 0] = 1.0 - s * (y * y + z * z)
-    Rp[0, 1] = s * (x * y - z * w)
-    Rp[0, 2] = s * (x * z + y * w)
-    Rp[1, 0] = s * (x * y + z * w)
-    Rp[1, 1] = 1.0 - s * (x * x + z * z)
-    Rp[1, 2] = s * (y * z - x * w)
-    Rp[2, 0] = s * (x * z - y * w)
-    Rp[2, 1] = s * (y * z + x * w)
-    Rp[2, 2] = 1.0 - s * (x * x + y * y)
+    R[0, 0] = 1.0 - s * (y * y + z * z)
+    R[0, 1] = s * (x * y - z * w)
+    R[0, 2] = s * (x * z + y * w)
+    R[1, 0] = s * (x * y + z * w)
+    R[1, 1] = 1.0 - s * (x * x + z * z)
+    R[1, 2] = s * (y * z - x * w)
+    R[2, 0] = s * (x * z - y * w)
+    R[2, 1] = s * (y * z + x * w)
+    R[2, 2] = 1.0 - s * (x * x + y * y)
 
 
 @njit
@@ -74,7 +73,7 @@ def contact_wrenches(
     for k in range(5):
         j = joints[k]
         P = ports[k]
-        _port_frame(P, Rp)
+        _quat_to_matrix(P[3], P[4], P[5], P[6], Rp)  # port -> world
         for a in range(3):
             for b in range(3):
                 R[a, b] = oM[j, 3 * b + a]
@@ -306,6 +305,7 @@ def euler_advance(
     for k in range(spherical.shape[0]):
         j = spherical[k, 1]
         _rotate_by_exp(q, spherical[k, 0], h * v[j], h * v[j + 1], h * v[j + 2], q_new)
+    R = np.empty((3, 3))
     for k in range(free.shape[0]):
         i, j = free[k, 0], free[k, 1]
         ux, uy, uz = h * v[j], h * v[j + 1], h * v[j + 2]
@@ -322,15 +322,10 @@ def euler_advance(
         cx, cy, cz = wy * uz - wz * uy, wz * ux - wx * uz, wx * uy - wy * ux  # w x u
         ex, ey, ez = wy * cz - wz * cy, wz * cx - wx * cz, wx * cy - wy * cx  # w x (w x u)
         tx, ty, tz = ux + b * cx + c * ex, uy + b * cy + c * ey, uz + b * cz + c * ez
-        # into the parent frame with the rotation of the current quaternion
-        x, y, z, w = q[i + 3], q[i + 4], q[i + 5], q[i + 6]
-        n = 2.0 / (x * x + y * y + z * z + w * w)
-        q_new[i] = q[i] + (1.0 - n * (y * y + z * z)) * tx + n * (x * y - z * w) * ty \
-            + n * (x * z + y * w) * tz
-        q_new[i + 1] = q[i + 1] + n * (x * y + z * w) * tx + (1.0 - n * (x * x + z * z)) * ty \
-            + n * (y * z - x * w) * tz
-        q_new[i + 2] = q[i + 2] + n * (x * z - y * w) * tx + n * (y * z + x * w) * ty \
-            + (1.0 - n * (x * x + y * y)) * tz
+        # into the parent frame with the rotation of the current quaternion (x, y, z, w)
+        _quat_to_matrix(q[i + 6], q[i + 3], q[i + 4], q[i + 5], R)
+        for a in range(3):
+            q_new[i + a] = q[i + a] + R[a, 0] * tx + R[a, 1] * ty + R[a, 2] * tz
         _rotate_by_exp(q, i + 3, wx, wy, wz, q_new)
 
 

@@ -21,7 +21,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.models.mbs.batched import quat_xyzw_to_matrix, quat_xyzw_to_rotvec, rotate, rotate_t
 from cosim.models.rider.params import WobbleSpec
 
 
@@ -139,18 +138,3 @@ def wobble_law6(law: WobbleLaw, X: np.ndarray, V: np.ndarray) -> np.ndarray:
     if law.se_ct == 3.0 and law.se_dt == 2.0:  # the default exponents, factored
         return X * (law.c6 + law.cnl6 * (X * X)) + V * (law.d6 + law.dnl6 * np.abs(V))
     return law.c6 * X + law.cnl6 * spow(X, law.se_ct) + law.d6 * V + law.dnl6 * spow(V, law.se_dt)
-
-
-def wobble_forces(law: WobbleLaw, q_ff: np.ndarray, v_ff: np.ndarray) -> np.ndarray:
-    """Generalised forces (n, 6) on the free-flyer wobbler joints.
-
-    ``q_ff`` (n, 7): Pinocchio free-flyer coordinates (translation in the bone frame, then
-    the quaternion x, y, z, w bone -> wobbler); ``v_ff`` (n, 6): linear and angular
-    velocity in the wobbler frame. Returns [force, torque] in the wobbler frame.
-    """
-    R = quat_xyzw_to_matrix(q_ff[:, 3:7])
-    f, t = wobble_law(
-        law, q_ff[:, 0:3], rotate(R, v_ff[:, 0:3]), quat_xyzw_to_rotvec(q_ff[:, 3:7]),
-        v_ff[:, 3:6],
-    )  # fmt: skip
-    return np.hstack((rotate_t(R, f), t))
