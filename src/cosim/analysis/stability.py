@@ -11,8 +11,9 @@ Mode labels: complex pairs (Im > 0) by frequency, the lowest is *weave* and, whe
 second pair exists, the highest is *wobble*; of the real eigenvalues the one nearest
 zero is *capsize* and the most negative one is *castor* (only when there is no wobble).
 
-Command line: ``cosim stability CONFIG --speeds A:B:N|v1,v2 [--json] [--plot FILE]``.
-The CONFIG is a run configuration; the parameters of its ``motorcycle`` FMU instance
+Command line: ``cosim stability CONFIG --speeds A:B:N|v1,v2 [--set KEY=VALUE]... [--json]
+[--plot FILE]``. The CONFIG is a run configuration (``extends`` and ``vars`` resolved,
+``--set`` as for ``cosim run``); the parameters of its ``motorcycle`` FMU instance
 select the parameter set (``parameter_set``, ``lumped_rider``, ``overrides`` (mapping or
 YAML string of dotted keys) and any dotted key such as ``front_tyre.C_alpha``).
 """
@@ -134,7 +135,7 @@ def parse_speeds(text: str) -> list[float]:
 
 
 #: FMU parameters of the motorcycle that are not parameter-set overrides
-FMU_ONLY = ("method", "substeps", "v0", "x0", "y0", "heading0", "roll0")
+FMU_ONLY = ("method", "substeps", "v0", "x0", "y0", "heading0", "roll0", "detect_falls")
 
 
 def params_from_instance(parameters: dict[str, Any]) -> MotorcycleParams:
@@ -155,11 +156,19 @@ def params_from_instance(parameters: dict[str, Any]) -> MotorcycleParams:
     return load_parameters(name, overrides)
 
 
-def params_from_config(path: str | Path, instance: str | None = None) -> MotorcycleParams:
-    """Motorcycle parameters of a run configuration (the instance using the
-    ``motorcycle`` FMU, or ``instance``)."""
-    with open(path, encoding="utf-8") as fh:
-        cfg = yaml.safe_load(fh) or {}
+def params_from_config(path: str | Path, instance: str | None = None,
+                       sets: Sequence[str] = ()) -> MotorcycleParams:
+    """Motorcycle parameters of a run configuration (its ``extends`` chain, ``vars`` and
+    the ``--set`` overrides ``sets`` applied; the instance using the ``motorcycle`` FMU,
+    or ``instance``)."""
+    from cosim.config import apply_overrides, load_raw, plain
+    from cosim.configvars import substitute_vars
+    from cosim.errors import ConfigError
+
+    try:
+        cfg = plain(substitute_vars(apply_overrides(load_raw(Path(path)), list(sets))))
+    except ConfigError as exc:
+        raise ValueError(str(exc).splitlines()[0]) from exc
     fmus = cfg.get("fmus") or {}
     if instance is None:
         names = [k for k, v in fmus.items() if (v or {}).get("fmu") == "motorcycle"]
@@ -280,12 +289,14 @@ def stability_main(argv: list[str] | None = None) -> int:
                     "whose fmu is 'motorcycle')")
     ap.add_argument("--json", action="store_true", help="print JSON records")
     ap.add_argument("--plot", default=None, help="write a root-locus figure to this file")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="override a config variable or instance.parameter, as for cosim run")
     ap.add_argument("--max-rate", type=float, default=MAX_RATE,
                     help="drop eigenvalues with |lambda| above this (1/s; tyre-slip modes)")
     args = ap.parse_args(argv)
     try:
         speeds = parse_speeds(args.speeds)
-        params = params_from_config(args.config, args.instance)
+        params = params_from_config(args.config, args.instance, args.set)
     except (ValueError, OSError) as exc:
         print(f"cosim stability: error: {exc}", file=sys.stderr)
         return 2
