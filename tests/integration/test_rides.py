@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 
 import cosim
+from cosim.analysis.oscillation import turn_figures
 from cosim.build import REPO_ROOT
 from cosim.models.motorcycle.params import load_parameters
 
@@ -211,24 +212,6 @@ def rider_sets(gender: str, stature: float, mass: float, strength: float) -> tup
     """The rider stated once (the config's variables): the controller's arm map takes the
     rider FMU's anthropometry outputs in initialisation mode."""
     return (f"gender={gender}", f"stature={stature}", f"mass={mass}", f"strength={strength}")
-
-
-def turn_figures(d, s_turn: float = 115.0, v: float = 15.0) -> dict[str, float]:
-    """Lateral offset r.m.s. and max from 2 s after the turn-in; the oscillation of roll
-    (deg) and lateral offset (m) about their 1.5 s moving mean from the turn-in on."""
-    after = (d["road.s"] > s_turn + 2.0 * v).to_numpy()
-    lat = d["road.lateral_offset"].to_numpy()
-    roll = np.degrees(d["motorcycle.roll"].to_numpy())
-    k = 150
-    turn = (d["road.s"] > s_turn).to_numpy()
-
-    def wiggle(x):
-        x = x[turn]
-        mean = np.convolve(x, np.ones(k) / k, mode="same")
-        return float(np.std((x - mean)[k:-k]))
-
-    return {"rms": math.sqrt(np.mean(lat[after] ** 2)), "max": float(np.max(np.abs(lat[after]))),
-            "roll_osc": wiggle(roll), "lat_osc": wiggle(lat)}
 
 
 def corotation_residual(d, h: float = 0.01) -> float:
