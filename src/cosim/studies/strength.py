@@ -15,6 +15,7 @@ finished cases are reused) and writes into ``OUT``:
   against time, circuit and crossover side by side, one line per strength; a ride that
   ended early (a fall: status ``terminated``; a diverged FMU: ``failed``) ends where it
   ended, marked x;
+* ``strength_summary.png``: the roll measures of the table against strength;
 * ``strength.csv`` and ``strength.md``: per ride and strength the status, the time a
   ride ended early, the lateral offset r.m.s. and max after the turn-in (the configs'
   metrics), the oscillation of roll and lateral offset about their 1.5 s moving mean
@@ -168,6 +169,46 @@ def figure(records: dict[tuple[str, float], pd.DataFrame], statuses: dict, colum
     return path
 
 
+SUMMARY = (  # column, label, log scale
+    ("roll_osc_deg", "roll oscillation after the turn-in [deg]\n(std about the moving mean)",
+     False),
+    ("roll_late_deg", "roll oscillation left, last 5 s [deg]\n(max about the moving mean)", True),
+    ("roll_log_decrement", "roll log decrement per period\n(envelope fit; < 0 grows)", False),
+)
+
+
+def summary_figure(table: pd.DataFrame, path: Path) -> Path:
+    """The table's roll measures against strength, one line per ride; a ride that ended
+    early marked x on the axis with its status."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(SUMMARY), figsize=(4.3 * len(SUMMARY), 3.8))
+    for ax, (column, label, log_scale) in zip(axes, SUMMARY, strict=True):
+        for i, (marker, ride) in enumerate(zip("os", RIDES, strict=True)):
+            part = table[table["ride"] == ride.name]
+            ok = part[part["status"] == "ok"]
+            line, = ax.plot(ok["strength"], ok[column], marker + "-", label=ride.name)
+            for s in part.loc[part["status"] != "ok", "strength"]:
+                ax.plot([s], [0.04 + 0.07 * i], "x", color=line.get_color(), ms=9, mew=2,
+                        transform=ax.get_xaxis_transform(), clip_on=False)
+        if log_scale:
+            ax.set_yscale("log")
+        ax.set_xscale("log", base=2)
+        ax.set_xticks(list(STRENGTHS), [f"{s:g}" for s in STRENGTHS])
+        ax.set_xlabel("rider strength")
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8, title="x: falls / fails", title_fontsize=7)
+    fig.suptitle("Roll oscillation after the turn-in against the rider's strength", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def _cell(value, digits: int) -> str:
     if isinstance(value, float) and not math.isfinite(value):
         return ""
@@ -202,6 +243,12 @@ def markdown(table: pd.DataFrame) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _shown(path: Path) -> str:
+    """``path`` relative to the repository when inside it."""
+    path = path.resolve()
+    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
+
+
 def run_study(out: Path, sweeps: Path, workers: int | None = None,
               rides: tuple[Ride, ...] = RIDES) -> pd.DataFrame:
     """Both sweeps (Dask, finished cases reused), the figures and the table into ``out``;
@@ -221,9 +268,10 @@ def run_study(out: Path, sweeps: Path, workers: int | None = None,
     statuses = {(r["ride"], r["strength"]): r["status"] for r in rows}
     for name, column, label, scale in SIGNALS:
         figure(records, statuses, column, label, scale, out / name)
+    summary_figure(frame, out / "strength_summary.png")
     (out / "strength.json").write_text(json.dumps(
         {"configs": {r.name: str(r.config.relative_to(ROOT)) for r in rides},
-         "sweeps": {r.name: str(sweeps / r.config.stem) for r in rides},
+         "sweeps": {r.name: _shown(sweeps / r.config.stem) for r in rides},
          "counts": frame.groupby("status").size().to_dict()}, indent=2) + "\n")
     return frame
 
