@@ -102,7 +102,7 @@ def residual_amplitude(time: np.ndarray, x: np.ndarray, start: float,
     return float(np.max(np.abs(r[keep]))) if keep.any() else math.nan
 
 
-def _zero_crossings(t: np.ndarray, r: np.ndarray) -> np.ndarray:
+def _zero_crossings(t: np.ndarray, r: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Indices i with a sign change between r[i] and r[i + 1], and their times (linear)."""
     s = np.signbit(r)
     idx = np.nonzero(s[1:] != s[:-1])[0]
@@ -163,7 +163,7 @@ def fit_damped_oscillation(time: np.ndarray, x: np.ndarray, window: float = WIND
     if not math.isfinite(dt) or dt <= 0.0:
         return NO_FIT
     n = window_samples(window, dt)
-    res = x - centred_moving_mean(x, n)
+    res = residual(t, x, window)
     keep = np.isfinite(res)
     if start is not None:
         keep &= t >= start - 1e-9
