@@ -5,11 +5,13 @@ overlaid per strength, and a table of the oscillation after the turn-in.
 ::
 
     python -m cosim.studies.strength [--workers N] [--out results/studies/strength]
-                                     [--sweeps results/sweeps]
+                                     [--sweeps results/sweeps] [--fresh]
 
 Runs the study configs ``configs/studies/strength_circuit.yaml`` and
 ``strength_crossover.yaml`` (each a ``cosim sweep`` on Dask into ``SWEEPS/NAME``;
-finished cases are reused) and writes into ``OUT``:
+finished cases are reused: a case is rerun when its resolved config changes, not when
+the models do, so ``--fresh`` deletes the two sweep folders first) and writes into
+``OUT``:
 
 * ``fig11_roll.png``, ``fig12_steer.png``, ``fig13_lateral_offset.png``: the signal
   against time, circuit and crossover side by side, one line per strength; a ride that
@@ -250,12 +252,17 @@ def _shown(path: Path) -> str:
 
 
 def run_study(out: Path, sweeps: Path, workers: int | None = None,
-              rides: tuple[Ride, ...] = RIDES) -> pd.DataFrame:
-    """Both sweeps (Dask, finished cases reused), the figures and the table into ``out``;
-    the table."""
+              rides: tuple[Ride, ...] = RIDES, fresh: bool = False) -> pd.DataFrame:
+    """Both sweeps (Dask; finished cases reused unless ``fresh``), the figures and the
+    table into ``out``; the table."""
+    import shutil
+
     from cosim.sweep import sweep
 
     out.mkdir(parents=True, exist_ok=True)
+    if fresh:
+        for ride in rides:
+            shutil.rmtree(sweeps / ride.config.stem, ignore_errors=True)
     rows: list[dict] = []
     records: dict[tuple[str, float], pd.DataFrame] = {}
     for ride in rides:
@@ -282,9 +289,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=None, help="local Dask workers")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "studies" / "strength")
     parser.add_argument("--sweeps", type=Path, default=ROOT / "results" / "sweeps")
+    parser.add_argument("--fresh", action="store_true",
+                        help="delete the sweeps' finished cases first (after a model change)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    frame = run_study(args.out, args.sweeps, args.workers)
+    frame = run_study(args.out, args.sweeps, args.workers, fresh=args.fresh)
     print(markdown(frame))
     for _, r in frame[frame["status"] != "ok"].iterrows():
         log.warning("%s at strength %g: %s (%s)", r["ride"], r["strength"], r["status"],
