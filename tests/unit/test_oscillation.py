@@ -56,6 +56,12 @@ def test_no_oscillation_no_fit():
     fit = osc.fit_damped_oscillation(t, 0.2 + 0.01 * t, start=2.0)
     assert fit.peaks == 0 and math.isnan(fit.amplitude) and math.isnan(fit.decay_rate)
     assert math.isnan(osc.fit_damped_oscillation(t[:5], t[:5]).decay_rate)
+    # fewer half cycles than asked for: no decay, the first peak kept (a sine of period
+    # 1.51 s, which the 151-sample mean removes entirely: its peak A)
+    sine = 2.0 * np.sin(2 * np.pi * t / 1.51)
+    fit = osc.fit_damped_oscillation(t, sine, start=2.0, min_peaks=1000)
+    assert math.isnan(fit.decay_rate) and fit.peaks > 0
+    assert fit.first_peak == pytest.approx(2.0, rel=1e-3)
 
 
 def test_moving_mean_against_a_loop():

@@ -21,7 +21,7 @@ Signals in their own unit (rad, m), times in s.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 import pandas as pd
@@ -154,8 +154,8 @@ def fit_damped_oscillation(time: np.ndarray, x: np.ndarray, window: float = WIND
     rate; the damped frequency from a line through the crossing times between the
     fitted peaks. The amplitude is the envelope at ``t0``, the first fitted peak, with
     the peak's offset from the envelope (omega / sqrt(omega^2 + sigma^2)) and the
-    moving mean's gain taken out. ``NO_FIT`` (NaN) when fewer than ``min_peaks`` half
-    cycles.
+    moving mean's gain taken out. Fewer than ``min_peaks`` half cycles: NaN but for
+    ``t0``, ``peaks`` and ``first_peak`` (``NO_FIT`` when there is none).
     """
     t = np.asarray(time, float)
     x = np.asarray(x, float)
@@ -173,11 +173,14 @@ def fit_damped_oscillation(time: np.ndarray, x: np.ndarray, window: float = WIND
     if t.size < 3:
         return NO_FIT
     tp, ap, tz = _half_cycle_peaks(t, r)
+    if ap.size and ap.max() <= 1e-9 * np.max(np.abs(x[np.isfinite(x)])):
+        return NO_FIT  # the residual of a trend the moving mean follows: rounding only
     below = np.nonzero(ap < floor * np.maximum.accumulate(ap))[0] if ap.size else []
     last = int(below[0]) if len(below) else ap.size
     tp, ap, tz = tp[:last], ap[:last], tz[:last + 1]
     if tp.size < max(min_peaks, 2):
-        return NO_FIT
+        return NO_FIT if not tp.size else replace(NO_FIT, t0=float(tp[0]), peaks=int(tp.size),
+                                                  first_peak=float(ap[0]))
     slope, intercept = np.polyfit(tp - tp[0], np.log(ap), 1)
     sigma = -float(slope)
     half_period = float(np.polyfit(np.arange(tz.size), tz, 1)[0])
