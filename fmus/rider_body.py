@@ -92,6 +92,9 @@ def _body_outputs() -> tuple[Signal, ...]:
     out += [Signal(f"angle.{d}", "rad", f"joint angle {d} (spherical: rotation vector "
                    "component)") for d in DOFS]
     out += [Signal(f"torque.{d}", "N.m", f"actuator torque of joint DOF {d}") for d in DOFS]
+    out.append(Signal("steer.felt_torque", "N.m", "torque the hands put on the bars about "
+                      "the steering axis over the last step (positive turning left; "
+                      "steering by torque)"))
     return tuple(out)
 
 
@@ -227,6 +230,7 @@ class RiderBody(FmuAdapter):
         nd = len(DOFS)
         y[n + 10 : n + 10 + nd] = body.joint_angles[self._dof_out]
         y[n + 10 + nd : n + 10 + 2 * nd] = body.joint_torques[self._dof_out]
+        y[n + 10 + 2 * nd] = body.steer_felt
 
     def _comfort_outputs(self) -> None:
         n = self._comfort_at

@@ -19,7 +19,12 @@ from cosim.models.control.rider import RiderControl, RiderControlParams
 from cosim.models.rider.body import PortKinematics, RiderBody
 from cosim.models.rider.init import initialise
 from cosim.models.rider.params import load_params
-from cosim.models.rider.steering import arm_torques, couple_forces, steer_axis_local
+from cosim.models.rider.steering import (
+    arm_torques,
+    couple_forces,
+    felt_torque,
+    steer_axis_local,
+)
 
 PORTS = PortKinematics.at_rest(load_params().ports)
 CASTER = 0.4538
@@ -92,10 +97,25 @@ def test_rider_pushes_the_grips_with_the_couple(seated):
     for _ in range(100):
         body.step(0.01, PORTS)
     dW = body.port_W - W0
+    felt = felt_torque(PORTS.r[1:3], dW[1:3], steer_axis_local(CASTER))
+    assert 0.7 * 10.0 < felt < 1.1 * 10.0
+
+
+def test_felt_torque_of_a_couple_is_its_torque_and_a_net_force_adds_its_moment():
+    """A couple (``couple_forces``, a second construction) is felt as its torque; grip
+    torques add their component along the axis; equal forces on both grips have no
+    moment about their midpoint."""
     a = steer_axis_local(CASTER)
-    mid = 0.5 * (PORTS.r[1] + PORTS.r[2])
-    M = sum(np.cross(PORTS.r[k] - mid, dW[k, :3]) + dW[k, 3:] for k in (1, 2))
-    assert 0.7 * 10.0 < M @ a < 1.1 * 10.0
+    grips = np.array([[0.9, 0.33, 1.05], [0.92, -0.35, 1.02]])
+    F = couple_forces(-7.5, a, grips[0], grips[1])
+    W = np.zeros((2, 6))
+    W[0, :3], W[1, :3] = F, -F
+    assert felt_torque(grips, W, a) == pytest.approx(-7.5, rel=1e-12)
+    W[:, 3:] = [[0.0, 0.0, 1.5], [0.0, 0.0, 0.5]]  # grip torques about z add a_z x 2 N m
+    assert felt_torque(grips, W, a) == pytest.approx(-7.5 + 2.0 * a[2], rel=1e-12)
+    W[:] = 0.0
+    W[:, 1] = 40.0  # the same lateral force on both grips: no moment about their midpoint
+    assert felt_torque(grips, W, a) == pytest.approx(0.0, abs=1e-12)
 
 
 def test_controller_torque_mode_is_the_steer_servo_as_a_torque():

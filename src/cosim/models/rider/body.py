@@ -50,6 +50,7 @@ from cosim.models.rider.kernels import (
 )
 from cosim.models.rider.model import PORTS, RiderModel, build_model
 from cosim.models.rider.params import RiderParams, load_params
+from cosim.models.rider.steering import arm_torques, felt_torque
 
 logger = logging.getLogger(__name__)
 
@@ -184,6 +185,10 @@ class RiderBody:
         self.disturbance = np.zeros(3)  #: N m, lumbus torque (lumbus joint axes)
         #: N m, steering torque the arms apply about the steering axis (``steering``)
         self.steer_torque = 0.0
+        #: N m, the torque the hands put on the bars about the steering axis over the last
+        #: step (``steering.felt_torque``; steering by torque)
+        self.steer_felt = 0.0
+        self._steer_axis_world = np.zeros(3)
         #: (3,) the steering axis in the grip port frames (``steering.steer_axis_local``)
         self.steer_axis = np.array([-math.sin(0.4538), 0.0, math.cos(0.4538)])
         names = self.rm.dof_names
@@ -430,18 +435,19 @@ class RiderBody:
         if n > 1:
             W /= n
         self.port_W = W  #: (5, 6): port_F and port_T side by side (the FMU's output rows)
+        if self.steer_torque:
+            self.steer_felt = felt_torque(self._ports[1:3, 0:3], W[1:3], self._steer_axis_world)
         self.port_F, self.port_T = W[:, :3], W[:, 3:]
         return self.port_F, self.port_T
 
     def _steer_bias(self) -> None:
         """The arm torques of ``steer_torque`` at the step start into ``act.bias``."""
-        from cosim.models.rider.steering import arm_torques
-
         w, x, y, z = self._ports[1, 3:7] / np.linalg.norm(self._ports[1, 3:7])
         R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                       [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                       [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-        tau = arm_torques(self, self.steer_torque, R @ self.steer_axis)
+        self._steer_axis_world = R @ self.steer_axis
+        tau = arm_torques(self, self.steer_torque, self._steer_axis_world)
         self.act.bias[self._arm_all] = tau[self._arm_all]
 
     def _advance(self, a: np.ndarray, h: float) -> None:

@@ -15,6 +15,10 @@ rider's impedance is).
 
 The steering axis in the grip port frames (the steering assembly's axes: x forward,
 z up at zero steer) is (-sin caster, 0, cos caster).
+
+The torque that reaches the bars (``felt_torque``) is less than the command: the
+couple's reaction turns the trunk and the arm posture PIDs (set values: the posture on
+the turned bars) push back on the grips (docs/road_and_control.md, "Steering by torque").
 """
 
 from __future__ import annotations
@@ -63,3 +67,15 @@ def arm_torques(body, torque: float, axis: np.ndarray) -> np.ndarray:
         idx = body.arm_dofs[side]
         out[idx] = g[rm.dof_v[idx]]
     return out
+
+
+def felt_torque(grips: np.ndarray, wrenches: np.ndarray, axis: np.ndarray) -> float:
+    """N m, the torque the hands put on the bars about ``axis`` (unit, world): the
+    moment of the grip wrenches (2 x 6: force N, torque N m, world; on the motorcycle)
+    about the grips' midpoint, along the axis. grips (2, 3): the grip port positions (m,
+    world). Exact for the couple; a net force F gives an error of the axis' offset from
+    the midpoint times F (a few cm: ~4 N m per 100 N)."""
+    mid = 0.5 * (grips[0] + grips[1])
+    m = np.cross(grips[0] - mid, wrenches[0, :3]) + np.cross(grips[1] - mid, wrenches[1, :3])
+    return float(axis @ (m + wrenches[0, 3:] + wrenches[1, 3:]))
+
