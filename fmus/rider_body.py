@@ -25,6 +25,11 @@ variables are those of docs/interfaces.md (rider section); parameters:
 Outputs ``anthropometry.female stature mass`` repeat the parameters, valid in
 initialisation mode, for the controller's arm map (the rider stated once).
 
+A state that is no longer finite ends the simulation the FMI 2.0 way
+(``FmuAdapter.end_simulation``: ``fmi2Discard``, ``fmi2Terminated`` true), the reason
+naming the joint of the first bad coordinate (``RiderBody.state_reason``), before a NaN
+reaches the motorcycle through the port forces.
+
 Initialisation (exit of initialisation mode): the body is placed by inverse kinematics
 on the port positions read then (hands on the grips, pelvis on the saddle, feet on the
 pegs), settled to static equilibrium with the ports at rest, and given the saddle port's
@@ -213,6 +218,9 @@ class RiderBody(FmuAdapter):
         body.set_port_rows(u[:N_PORT_IN].reshape(len(PORTS), 13))
         body.step(step_size)
         self._port_outputs()
+        reason = body.state_reason(current_time + step_size)
+        if reason is not None:
+            self.end_simulation(reason)
 
     def _port_outputs(self) -> None:
         self.y[:N_PORT_OUT] = self._body.port_W.reshape(-1)

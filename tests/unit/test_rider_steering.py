@@ -131,3 +131,25 @@ def test_controller_torque_mode_is_the_steer_servo_as_a_torque():
     assert big.steer_torque == -60.0  # clipped
     with pytest.raises(ValueError, match="steer_mode must be 'angle' or 'torque', got 'x'"):
         RiderControl(RiderControlParams(steer_mode="x"))
+
+
+def test_a_non_finite_state_is_named_by_its_joint(seated):
+    """``state_reason``: None while finite; a NaN in the right ankle's angle rate or in a
+    wobbling mass's position names that Pinocchio joint (by its q / v index range)."""
+    import copy
+
+    body = copy.deepcopy(seated)
+    assert body.state_reason(1.0) is None
+    m = body.model
+    j = m.getJointId("ankle_right")
+    body.v[m.idx_vs[j]] = math.nan
+    assert body.state_reason(2.5) == (f"state not finite at t = 2.500 s (first: "
+                                      f"v[{m.idx_vs[j]}], joint ankle_right)")
+    body.v[m.idx_vs[j]] = 0.0
+    w = m.getJointId("wobble_thorax")
+    body.q[m.idx_qs[w] + 2] = math.inf
+    assert "joint wobble_thorax" in body.state_reason(3.0)
+    body.q[m.idx_qs[w] + 2] = 0.0
+    body.v[m.idx_vs[j]] = -2.0e3  # finite but diverging
+    assert body.state_reason(4.0) == (f"state diverging at t = 4.000 s (v[{m.idx_vs[j]}] = "
+                                      f"-2e+03, joint ankle_right)")

@@ -54,6 +54,9 @@ from cosim.models.rider.steering import arm_torques, felt_torque
 
 logger = logging.getLogger(__name__)
 
+#: rad/s or m/s: a generalised velocity beyond this is a diverging integration
+RATE_DIVERGED = 1.0e3
+
 
 @dataclass
 class PortKinematics:
@@ -113,6 +116,13 @@ def _joint_index_maps(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndar
         else:
             raise ValueError(f"no Euler update for joint type {kind}")
     return tuple(np.array(x, dtype=np.int64).reshape(-1, 2) for x in (free, sph, lin))
+
+
+def _joint_of(model: pin.Model, start, size, k: int) -> str:
+    """The name of the joint whose coordinates (q or v: their start indices and sizes)
+    hold index k."""
+    return model.names[next(j for j in range(1, model.njoints)
+                            if start[j] <= k < start[j] + size[j])]  # fmt: skip
 
 
 def _actuator_params(rm: RiderModel) -> ActuatorParams:
@@ -439,6 +449,25 @@ class RiderBody:
             self.steer_felt = felt_torque(self._ports[1:3, 0:3], W[1:3], self._steer_axis_world)
         self.port_F, self.port_T = W[:, :3], W[:, 3:]
         return self.port_F, self.port_T
+
+    def state_reason(self, t: float) -> str | None:
+        """Why the simulation should end at time ``t`` (s), or None: q or v not finite, or
+        a generalised velocity beyond ``RATE_DIVERGED`` (a diverging integration; joint
+        rates of the body stay below ~50 rad/s), naming the Pinocchio joint of the first
+        bad coordinate (a bone joint, ``pelvis`` or ``wobble_<segment>``)."""
+        q, v = self.q, self.v
+        total = float(q.sum() + v.sum())
+        if math.isfinite(total) and float(np.abs(v).max()) < RATE_DIVERGED:
+            return None
+        m = self.model
+        for name, x, start, size in (("q", q, m.idx_qs, m.nqs), ("v", v, m.idx_vs, m.nvs)):
+            bad = np.flatnonzero(~np.isfinite(x))
+            if bad.size:
+                return (f"state not finite at t = {t:.3f} s (first: {name}[{bad[0]}], joint "
+                        f"{_joint_of(m, start, size, int(bad[0]))})")
+        k = int(np.argmax(np.abs(v)))
+        return (f"state diverging at t = {t:.3f} s (v[{k}] = {v[k]:.3g}, joint "
+                f"{_joint_of(m, m.idx_vs, m.nvs, k)})")
 
     def _steer_bias(self) -> None:
         """The arm torques of ``steer_torque`` at the step start into ``act.bias``."""
