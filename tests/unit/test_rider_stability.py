@@ -119,3 +119,28 @@ def test_grid_seated_10_s(gender, stature, mass, strength):
             worst = max(worst, abs(-F[:, 2].sum() / body.weight - 1.0))
     assert np.isfinite(F).all()
     assert worst < 5e-3
+
+
+def test_hardening_wobbler_shrinks_the_step_by_its_element_limit(light_weak):
+    """``kernels.wobble_step_ratio``: 1 at rest; a thigh wobbler displaced by 3 x_nl and
+    moving at 4 v_nl gives the ratio of ``element_limit`` (the second implementation)
+    with the incremental stiffness c (1 + 3 (3)^2) and explicit damping 2 d (4) over the
+    linear element's limit; the body then takes proportionally more sub-steps."""
+    import copy
+
+    from cosim.models.rider.kernels import wobble_step_ratio
+
+    body = copy.deepcopy(light_weak)
+    rm, law = body.rm, body.rm.wob_law
+    body.q[rm.wob_q[:, :3]] = 0.0
+    body.v[rm.wob_v] = 0.0
+    args = (rm.wob_q, rm.wob_v, body._wob_coef, body._wob_exp, law.mass6)
+    assert wobble_step_ratio(body.q, body.v, *args) == 1.0
+    k = rm.wob_segments.index("thigh_left")
+    nl = load_params().nl_ref
+    body.q[rm.wob_q[k, 0]] = 3.0 * nl["x_nl"]
+    body.v[rm.wob_v[k, 1]] = 4.0 * nl["v_nl"]
+    m, c, d = law.mass6[k, 0], law.c6[k, 0], law.d6[k, 0]
+    expected = (stability.element_limit(m, c * (1.0 + 3.0 * 9.0), 2.0 * d * 4.0, d)
+                / stability.element_limit(m, c, 0.0, d))
+    assert wobble_step_ratio(body.q, body.v, *args) == pytest.approx(expected, rel=1e-12)

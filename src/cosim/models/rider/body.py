@@ -47,6 +47,7 @@ from cosim.models.rider.kernels import (
     joint_angles,
     pack_constants,
     pack_layout,
+    wobble_step_ratio,
 )
 from cosim.models.rider.model import PORTS, RiderModel, build_model
 from cosim.models.rider.params import RiderParams, load_params
@@ -436,6 +437,11 @@ class RiderBody:
         elif self.act.bias[self._arm_all].any():
             self.act.bias[self._arm_all] = 0.0
         n = max(1, math.ceil(dt / self.h_internal_max - 1e-9))
+        law = self.rm.wob_law
+        r = wobble_step_ratio(self.q, self.v, self.rm.wob_q, self.rm.wob_v, self._wob_coef,
+                              self._wob_exp, law.mass6)  # fmt: skip
+        if r < 1.0:  # the hardening wobbling masses want a smaller step (their limit)
+            n = max(n, math.ceil(dt / (self.h_internal_max * r) - 1e-9))
         h = dt / n
         self._advance(self._acceleration(h), h)
         W = self._react.copy()

@@ -242,6 +242,45 @@ def generalised_forces(
 
 
 @njit
+def wobble_step_ratio(
+    q: np.ndarray, v: np.ndarray, wob_q: np.ndarray, wob_v: np.ndarray,
+    wob_coef: np.ndarray, wob_exp: np.ndarray, mass6: np.ndarray,
+) -> float:  # fmt: skip
+    """The smallest over the wobbling masses' axes of h_local / h_linear: the stability
+    limit (``stability.element_limit``) of the element with its incremental stiffness
+    c + Se_c c_nl |X|^(Se_c - 1) and explicit damping Se_d d_nl |V|^(Se_d - 1) at the
+    current state (|X|, |V| the norms of the translation, Gibbs vector and their rates;
+    the linear damping d implicit) over that of the linear element; 1 at most. Below 1
+    when the hardening springs or the velocity-squared dampers (``generalised_forces``)
+    stiffen the law beyond the linear one the internal step was chosen for."""
+    ect, ecr, edt, edr = wob_exp[0], wob_exp[1], wob_exp[2], wob_exp[3]
+    ratio = 1.0
+    for k in range(wob_q.shape[0]):
+        iq, iv = wob_q[k], wob_v[k]
+        s = 2.0 / q[iq[6]]
+        xt = math.sqrt(q[iq[0]] ** 2 + q[iq[1]] ** 2 + q[iq[2]] ** 2)
+        xr = abs(s) * math.sqrt(q[iq[3]] ** 2 + q[iq[4]] ** 2 + q[iq[5]] ** 2)
+        vt = math.sqrt(v[iv[0]] ** 2 + v[iv[1]] ** 2 + v[iv[2]] ** 2)
+        vr = math.sqrt(v[iv[3]] ** 2 + v[iv[4]] ** 2 + v[iv[5]] ** 2)
+        for b in range(6):
+            c, cnl, d, dnl = wob_coef[0, k, b], wob_coef[1, k, b], wob_coef[2, k, b], \
+                wob_coef[3, k, b]
+            if b < 3:
+                kk = c + ect * cnl * _spow1(xt, ect)
+                ce = edt * dnl * _spow1(vt, edt)
+            else:
+                kk = c + ecr * cnl * _spow1(xr, ecr)
+                ce = edr * dnl * _spow1(vr, edr)
+            m = mass6[k, b]
+            dl = ce - d
+            h_loc = 4.0 * m / (dl + math.sqrt(dl * dl + 4.0 * kk * m))
+            h_lin = 4.0 * m / (-d + math.sqrt(d * d + 4.0 * c * m))
+            if h_loc < ratio * h_lin:
+                ratio = h_loc / h_lin
+    return ratio
+
+
+@njit
 def joint_angles(
     q: np.ndarray, sph_q: np.ndarray, sph_dof: np.ndarray, ang_q: np.ndarray,
     ang_dof: np.ndarray, out: np.ndarray,

@@ -45,6 +45,7 @@ class WobbleLaw:
     se_cr: float
     se_dr: float
     area: np.ndarray  #: (n,) A_c in m^2, for reporting
+    mass6: np.ndarray  #: (n, 6) the wobbling parts' masses (kg) and inertias (kg m^2)
 
     def __post_init__(self) -> None:
         # stacked (n, 6) [translation, rotation] copies for the fast path
@@ -97,6 +98,7 @@ class WobbleLaw:
             se_cr=e["Se_cr"],
             se_dr=e["Se_dr"],
             area=area,
+            mass6=np.hstack((m3, inertias)),
         )
 
 
