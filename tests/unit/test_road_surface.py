@@ -15,6 +15,7 @@ from cosim.models.road.surface import (
     RoadSurface,
     RoughnessParams,
     iso8608_profile,
+    jump_geometry,
 )
 
 # ISO 8608 class limits of Gd(n0), m^3 (shared/reference/iso2631_iso8608.md)
@@ -93,3 +94,75 @@ def test_roughness_params_validate():
         RoughnessParams("J")
     with pytest.raises(ValueError, match="above the grid's Nyquist"):
         RoughnessParams("A", dx=0.5)
+
+
+def _takeoff(height=0.8, length=7.0, angle_deg=10.0, s=20.0):
+    return Feature("takeoff", s, length, height, math.radians(angle_deg))
+
+
+def test_takeoff_ramp_closed_form_geometry():
+    """Arc of radius rho = (L tan(theta) - H) cos(theta) / (1 - cos(theta)) tangent to
+    the level road, then the lip straight: heights, slopes and curvature of the closed
+    form; continuous in height and slope at the arc's end, level at H after the lip."""
+    f = _takeoff()
+    g = f.jump
+    th = math.radians(10.0)
+    rho = (7.0 * math.tan(th) - 0.8) * math.cos(th) / (1.0 - math.cos(th))
+    assert g.radius == pytest.approx(rho, rel=1e-14)
+    assert g.radius == pytest.approx(28.15193, abs=1e-5)
+    surf = RoadSurface(100.0, None, (f,))
+    assert surf.height_slope(20.0) == (0.0, 0.0)
+    u1 = rho * math.sin(th)
+    for u in (0.5, 2.0, 0.999 * u1):  # on the arc: circle of radius rho centred above
+        h, dh = surf.height_slope(20.0 + u)
+        assert (u**2 + (rho - h) ** 2) == pytest.approx(rho**2, rel=1e-13)
+        assert dh == pytest.approx(u / math.sqrt(rho**2 - u**2), rel=1e-13)
+        e = 1e-4  # curvature h'' / (1 + h'^2)^1.5 = 1 / rho
+        hp, hm = surf.height_slope(20.0 + u + e)[0], surf.height_slope(20.0 + u - e)[0]
+        d2 = (hp - 2 * h + hm) / e**2
+        assert d2 / (1 + dh * dh) ** 1.5 == pytest.approx(1.0 / rho, rel=1e-4)
+    h_a, s_a = surf.height_slope(20.0 + u1 - 1e-9)
+    h_b, s_b = surf.height_slope(20.0 + u1 + 1e-9)
+    assert h_a == pytest.approx(h_b, abs=1e-9) and s_a == pytest.approx(s_b, abs=1e-7)
+    assert s_b == pytest.approx(math.tan(th), rel=1e-12)  # the lip straight
+    h_lip, s_lip = surf.height_slope(27.0 - 1e-12)
+    assert h_lip == pytest.approx(0.8, abs=1e-11)
+    assert s_lip == pytest.approx(math.tan(th))
+    assert surf.height_slope(30.0) == (0.8, 0.0)  # the deck
+    # the normal on the lip straight is tilted back by theta
+    _, nx, ny, nz = surf.height_normal(26.0, 0.0)
+    assert (nx, ny, nz) == pytest.approx((-math.sin(th), 0.0, math.cos(th)), abs=1e-14)
+
+
+def test_landing_ramp_is_the_takeoff_mirrored():
+    """A landing ramp dropping H over L from a deck, leaving at angle beta: h(s_b - u) =
+    H_takeoff(u) - H, slope mirrored; a table top (take-off, deck, landing of a larger
+    drop) ends below the start by the difference."""
+    land = Feature("landing", 40.0, 8.0, 1.5, math.radians(14.0))
+    ref = RoadSurface(100.0, None, (Feature("takeoff", 0.0, 8.0, 1.5, math.radians(14.0)),))
+    surf = RoadSurface(100.0, None, (land,))
+    for u in (0.0, 0.3, 2.0, 5.0, 7.9, 8.0, 9.0):
+        h, dh = surf.height_slope(48.0 - u)
+        hr, dhr = ref.height_slope(u)
+        assert h == pytest.approx(hr - 1.5, abs=1e-14)
+        assert dh == pytest.approx(-dhr, abs=1e-14)
+    assert surf.height_slope(40.0 + 1e-9)[1] == pytest.approx(-math.tan(math.radians(14.0)))
+    table = RoadSurface(100.0, None, (_takeoff(s=10.0), land))
+    assert table.height_slope(35.0) == (0.8, 0.0)
+    assert table.height_slope(60.0)[0] == pytest.approx(0.8 - 1.5, abs=1e-15)
+
+
+def test_jump_ramp_limits():
+    """H between L tan(theta/2) (a single arc) and L tan(theta) (a straight wedge)."""
+    arc = jump_geometry(7.0 * math.tan(math.radians(5.0)), 7.0, math.radians(10.0))
+    assert arc.arc_length == pytest.approx(7.0)  # all arc
+    wedge = jump_geometry(7.0 * math.tan(math.radians(10.0)), 7.0, math.radians(10.0))
+    assert wedge.radius == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(ValueError, match=r"height must be between 0.6124 m \(a circular "
+                                         r"arc\) and 1.234 m \(a straight wedge\), got 2 m"):
+        Feature("takeoff", 0.0, 7.0, 2.0, math.radians(10.0))
+    with pytest.raises(ValueError, match="jump ramp angle must be between 0 and 90 deg"):
+        Feature("landing", 0.0, 7.0, 0.5, 0.0)
+    with pytest.raises(ValueError, match="surface feature type must be one of bump, ramp, "
+                                         "takeoff, landing; got 'kicker'"):
+        Feature("kicker", 0.0, 7.0, 0.5)

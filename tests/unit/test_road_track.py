@@ -94,3 +94,26 @@ def test_all_problems_reported_together():
 def test_speed_profile_validates():
     with pytest.raises(ValueError, match="s values must increase"):
         SpeedProfile((0.0, 0.0), (1.0, 2.0))
+
+
+def test_jump_features_from_yaml():
+    """A table top in track YAML: angles in degrees; problems named per feature."""
+    road = load_road("segments: [{type: straight, length: 100}]\nspeed: 12\n"
+                     "surface: {features: [{type: takeoff, s: 20, length: 7, height: 0.8, "
+                     "angle_deg: 10}, {type: landing, s: 31, length: 8, height: 1.5, "
+                     "angle_deg: 14}]}\n")
+    surf = road.surface
+    assert surf.height_slope(26.9)[1] == pytest.approx(math.tan(math.radians(10.0)))
+    assert surf.height_slope(29.0) == (0.8, 0.0)
+    assert surf.height_slope(50.0)[0] == pytest.approx(-0.7)
+    with pytest.raises(ValueError) as exc:
+        load_road({"segments": [{"type": "straight", "length": 100}], "speed": 12,
+                   "surface": {"features": [
+                       {"type": "takeoff", "s": 20, "length": 7, "height": 0.8, "angle": 10},
+                       {"type": "takeoff", "s": 40, "length": 7, "height": 3.0,
+                        "angle_deg": 10}]}})
+    msg = str(exc.value)
+    assert "surface feature 0: needs type, s, length, height and, for takeoff and " \
+           "landing, angle_deg (unknown key(s) angle; known: type, s, length, height, " \
+           "angle_deg)" in msg
+    assert "surface feature 1: " in msg and "got 3 m" in msg

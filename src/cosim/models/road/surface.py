@@ -14,6 +14,16 @@ sqrt(2 Gd(n_k) / P) and a seeded uniform random phase, for n_k in the band
 (default the standard's 0.011-2.83 cycles/m), evaluated once by inverse FFT on a grid
 of ``dx`` m and linearly interpolated at run time. A smooth ramp over ``fade_in`` m
 from s = 0 lets a vehicle start on level ground.
+
+Jump ramps (:class:`Feature` kinds 'takeoff' and 'landing', :func:`jump_geometry`): a
+take-off ramp rises ``height`` H (m) over ``length`` L (m, along s) and leaves at the lip
+angle theta: a concave circular arc of radius rho tangent to the level road at its start,
+then a straight at slope tan(theta) up to the lip, then level at H (a table top);
+rho = (L tan(theta) - H) cos(theta) / (1 - cos(theta)), so L tan(theta/2) <= H <=
+L tan(theta) (the whole ramp an arc ... a straight wedge). A landing ramp is the mirror
+image: from level it drops at the slope angle (the straight), then a concave arc into
+level H lower. Heights and slopes are closed form, C1 everywhere but at the lip and at
+the landing ramp's top edge (where a vehicle flies).
 """
 
 from __future__ import annotations
@@ -29,8 +39,10 @@ __all__ = [
     "ISO8608_N0",
     "RoughnessParams",
     "Feature",
+    "JumpGeometry",
     "RoadSurface",
     "iso8608_profile",
+    "jump_geometry",
 ]
 
 ISO8608_N0 = 0.1  # cycles/m, reference spatial frequency
@@ -92,22 +104,96 @@ def iso8608_profile(params: RoughnessParams, length: float) -> tuple[float, np.n
 
 
 @dataclass(frozen=True)
+class JumpGeometry:
+    """A take-off ramp's closed-form shape (m, rad): ``height`` H, ``length`` L, lip
+    angle ``angle`` theta, arc radius ``radius`` rho, where the arc ends along s
+    (``arc_length`` u1 = rho sin(theta)) and its height there (``arc_height``
+    h1 = rho (1 - cos(theta)))."""
+
+    height: float
+    length: float
+    angle: float
+    radius: float
+    arc_length: float
+    arc_height: float
+
+    def profile(self, u: float) -> tuple[float, float]:
+        """(h m, dh/ds) of the take-off ramp at u (m) from its start: 0 before it, the
+        arc, the straight, then level at H from u = L on."""
+        if u <= 0.0:
+            return 0.0, 0.0
+        if u < self.arc_length:
+            r = math.sqrt(self.radius * self.radius - u * u)
+            return self.radius - r, u / r
+        if u < self.length:
+            t = math.tan(self.angle)
+            return self.arc_height + (u - self.arc_length) * t, t
+        return self.height, 0.0
+
+
+def jump_geometry(height: float, length: float, angle: float) -> JumpGeometry:
+    """The take-off ramp rising ``height`` m over ``length`` m to a lip of slope angle
+    ``angle`` (rad): arc radius rho = (L tan(theta) - H) cos(theta) / (1 - cos(theta)).
+    Raises ValueError unless 0 < theta < 90 deg and L tan(theta/2) <= H <= L tan(theta)
+    (an arc alone reaches the lip angle at the lowest height, a straight wedge at the
+    highest)."""
+    if not 0.0 < angle < 0.5 * math.pi:
+        raise ValueError(f"jump ramp angle must be between 0 and 90 deg, got "
+                         f"{math.degrees(angle):g} deg")
+    if not (height > 0.0 and length > 0.0):
+        raise ValueError(f"jump ramp height and length must be > 0 m, got {height} m, "
+                         f"{length} m")
+    lo, hi = length * math.tan(0.5 * angle), length * math.tan(angle)
+    if not lo * (1.0 - 1e-12) <= height <= hi * (1.0 + 1e-12):
+        raise ValueError(f"jump ramp of length {length:g} m and angle "
+                         f"{math.degrees(angle):g} deg: height must be between "
+                         f"{lo:.4g} m (a circular arc) and {hi:.4g} m (a straight wedge), "
+                         f"got {height:g} m")
+    c = math.cos(angle)
+    rho = max(0.0, (length * math.tan(angle) - height) * c / (1.0 - c))
+    u1 = min(rho * math.sin(angle), length)
+    return JumpGeometry(height, length, angle, rho, u1, rho * (1.0 - c))
+
+
+#: surface feature kinds
+FEATURE_KINDS = ("bump", "ramp", "takeoff", "landing")
+
+
+@dataclass(frozen=True)
 class Feature:
-    """A discrete surface feature along s: ``kind`` 'bump' (a (1 - cos) bump of
-    ``height`` m over ``length`` m) or 'ramp' (a linear rise of ``height`` m over
-    ``length`` m, then level at the new height; negative heights are dips and drops),
-    starting at arc length ``s`` (m)."""
+    """A discrete surface feature along s, starting at arc length ``s`` (m):
+
+    - 'bump': a (1 - cos) bump of ``height`` m over ``length`` m;
+    - 'ramp': a linear rise of ``height`` m over ``length`` m, then level at the new
+      height (negative heights are dips and drops);
+    - 'takeoff': a jump's take-off ramp rising ``height`` m (> 0) over ``length`` m to a
+      lip of slope angle ``angle`` (rad), then level at the new height
+      (:func:`jump_geometry`);
+    - 'landing': a landing ramp dropping ``height`` m (> 0) over ``length`` m, leaving
+      the level at slope angle ``angle`` (rad): the take-off ramp's mirror image.
+    """
 
     kind: str
     s: float
     length: float
     height: float
+    angle: float = 0.0
 
     def __post_init__(self) -> None:
-        if self.kind not in ("bump", "ramp"):
-            raise ValueError(f"surface feature type must be 'bump' or 'ramp', got {self.kind!r}")
+        if self.kind not in FEATURE_KINDS:
+            raise ValueError(f"surface feature type must be one of "
+                             f"{', '.join(FEATURE_KINDS)}; got {self.kind!r}")
         if not self.length > 0.0:
             raise ValueError(f"surface feature length must be > 0 m, got {self.length}")
+        if self.kind in ("takeoff", "landing"):
+            jump_geometry(self.height, self.length, self.angle)  # validates
+
+    @property
+    def jump(self) -> JumpGeometry | None:
+        """The ramp shape of a 'takeoff' or 'landing' feature (else None)."""
+        if self.kind in ("takeoff", "landing"):
+            return jump_geometry(self.height, self.length, self.angle)
+        return None
 
 
 @dataclass
@@ -127,8 +213,8 @@ class RoadSurface:
             self._h = h.tolist()
             self._n = len(self._h)
             self._fade = self.roughness.fade_in
-        self._features = [(f.kind == "bump", f.s, f.s + f.length, f.length, f.height)
-                          for f in self.features]
+        self._features = [(FEATURE_KINDS.index(f.kind), f.s, f.s + f.length, f.length,
+                            f.height, f.jump) for f in self.features]
 
     @property
     def is_flat(self) -> bool:
@@ -155,19 +241,28 @@ class RoadSurface:
                     dw = 6.0 * q * (1.0 - q) / self._fade
                     dh = w * dh + dw * h
                     h = w * h
-        for is_bump, s_a, s_b, length, height in self._features:
+        for kind, s_a, s_b, length, height, jump in self._features:
             if s <= s_a:
                 continue
-            if is_bump:
+            if kind == 0:  # bump
                 if s < s_b:
                     arg = 2.0 * math.pi * (s - s_a) / length
                     h += 0.5 * height * (1.0 - math.cos(arg))
                     dh += math.pi * height / length * math.sin(arg)
-            elif s < s_b:
-                h += height * (s - s_a) / length
-                dh += height / length
-            else:
-                h += height
+            elif kind == 1:  # ramp
+                if s < s_b:
+                    h += height * (s - s_a) / length
+                    dh += height / length
+                else:
+                    h += height
+            elif kind == 2:  # takeoff
+                a, b = jump.profile(s - s_a)
+                h += a
+                dh += b
+            else:  # landing: the take-off shape mirrored in s, H lower at its end
+                a, b = jump.profile(s_b - s)
+                h += a - height
+                dh -= b
         return h, dh
 
     def height_normal(self, s: float, psi: float) -> tuple[float, float, float, float]:

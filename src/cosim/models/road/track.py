@@ -12,7 +12,10 @@ Track YAML (all lengths m, angles rad unless ``_deg``, curvatures 1/m, speeds m/
       class: D                                 # flat, or ISO 8608 A-H
       seed: 1
       features: [{type: bump, s: 120, length: 0.4, height: 0.03},
-                 {type: ramp, s: 200, length: 2.0, height: 0.1}]
+                 {type: ramp, s: 200, length: 2.0, height: 0.1},
+                 # a table-top jump: take-off ramp to a 10 deg lip, deck, landing
+                 {type: takeoff, s: 300, length: 7.0, height: 0.8, angle_deg: 10},
+                 {type: landing, s: 311, length: 8.0, height: 1.5, angle_deg: 14}]
 
 An arc's ``direction`` is ``left`` (default, positive curvature) or ``right``; a
 ``curvature`` key gives it signed instead. A clothoid takes ``curvature_end`` (or
@@ -304,10 +307,16 @@ def parse_road(data: Mapping[str, Any], base_dir: str | Path | None = None,
     features: list[Feature] = []
     for i, f in enumerate(surf.get("features", []) or []):
         try:
+            unknown = sorted(set(f) - {"type", "s", "length", "height", "angle_deg"})
+            if unknown:
+                raise ValueError(f"unknown key(s) {', '.join(unknown)}; known: type, s, "
+                                 f"length, height, angle_deg")
+            angle = math.radians(float(f.get("angle_deg", 0.0)))
             features.append(Feature(str(f.get("type")), float(f["s"]), float(f["length"]),
-                                    float(f["height"])))
+                                    float(f["height"]), angle))
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
-            errs.append(f"surface feature {i}: needs type, s, length, height ({exc})")
+            errs.append(f"surface feature {i}: needs type, s, length, height and, for "
+                        f"takeoff and landing, angle_deg ({exc})")
     if errs or centre is None or speed is None:
         raise ValueError("bad track:\n  " + "\n  ".join(errs or ["no centre-line"]))
     surface = RoadSurface(centre.length, roughness, tuple(features))
