@@ -169,7 +169,7 @@ def wheel_frame_evaluator(t: Tyre) -> WheelFrameEvaluator:
         res, wrench = np.zeros(N_RESULTS), np.zeros(6)
         wheel_frame(T, np.array((*Rc, *c), dtype=float), np.array(vl, dtype=float),
                     np.array((h, *n), dtype=float), float(u_x), float(u_y), float(h_step),
-                    res, wrench)
+                    res, wrench, math.nan, math.nan)
         return TyreOutputs(res), tuple(wrench.tolist())
 
     return f

@@ -94,7 +94,7 @@ N_K = K_LAYOUT.size
 W_LAYOUT = Layout(
     ((name, 1) for name in INPUTS), ("tyres", 2 * N_RESULTS), ("dz", 4),
     ((name, 1) for name in OUTPUTS), ("kin_valid", 1), ("kin_h", 1),
-    ("kin_road", 2 * len(ROAD_MEMBERS)), ("tau", 0))
+    ("kin_road", 2 * len(ROAD_MEMBERS)), ("road_anchor", 4), ("tau", 0))
 W_DRIVE, W_BRAKE_FRONT = W_LAYOUT["drive_torque"], W_LAYOUT["brake_front"]
 W_BRAKE_REAR, W_STEER_TORQUE = W_LAYOUT["brake_rear"], W_LAYOUT["steer_torque"]
 W_ROAD, W_ROAD_REAR = W_LAYOUT["road_front.z"], W_LAYOUT["road_rear.z"]
@@ -116,6 +116,10 @@ N_OUTPUTS = len(OUTPUTS)
     "speed", "travel_front", "travel_rear", "tyre_front.F_x", "contact_front.x",
     "tyre_rear.F_x", "contact_rear.x"))
 W_KIN_VALID, W_KIN_H, W_KIN_ROAD = W_LAYOUT["kin_valid"], W_LAYOUT["kin_h"], W_LAYOUT["kin_road"]
+#: where each road plane passes through its height input (x, y front, then rear; m,
+#: world): the contact points at the start of the step (``MotorcycleModel.step``); NaN
+#: (at creation): under each tyre's lowest point
+W_ANCHOR = W_LAYOUT["road_anchor"]
 W_TAU = W_LAYOUT["tau"]
 
 
@@ -158,10 +162,11 @@ def wheels_and_outputs(K: np.ndarray, oMi: np.ndarray, vJ: np.ndarray, fext: np.
     jf, jr = int(K[J_FW]), int(K[J_RW])
     rf, rr = W_TYRES, W_TYRES + N_RESULTS
     wheel_frame(K[K_TYRE_FRONT:K_TYRE_FRONT + N_CONSTANTS], oMi[jf], vJ[jf],
-                W[W_ROAD:W_ROAD + 4], z[0], z[1], h_step, W[rf:rf + N_RESULTS], fext[jf])
+                W[W_ROAD:W_ROAD + 4], z[0], z[1], h_step, W[rf:rf + N_RESULTS], fext[jf],
+                W[W_ANCHOR], W[W_ANCHOR + 1])
     wheel_frame(K[K_TYRE_REAR:K_TYRE_REAR + N_CONSTANTS], oMi[jr], vJ[jr],
                 W[W_ROAD_REAR:W_ROAD_REAR + 4], z[2], z[3], h_step, W[rr:rr + N_RESULTS],
-                fext[jr])
+                fext[jr], W[W_ANCHOR + 2], W[W_ANCHOR + 3])
     W[W_DZ], W[W_DZ + 1] = W[rf + R_DU], W[rf + R_DU + 1]
     W[W_DZ + 2], W[W_DZ + 3] = W[rr + R_DU], W[rr + R_DU + 1]
     # core outputs: main frame angles and rates (mbs.spatial conventions)

@@ -147,6 +147,7 @@ class MotorcycleData:
         self.inputs = self.W[:kn.N_INPUTS]
         self._road = self.W[kn.W_ROAD:kn.W_ROAD + 8].reshape(2, 4)
         self._road[:, 3] = 1.0  # flat road: normal (0, 0, 1)
+        self.W[kn.W_ANCHOR:kn.W_ANCHOR + 4] = math.nan  # road planes under the tyres
         self._port_wrench = self.W[kn.W_PORTS:kn.W_PORTS + kn.N_PORT_IN].reshape(5, 6)
         #: the v and z arrays last checked to be writable float64 C arrays (the Euler
         #: step updates them in place)
@@ -400,6 +401,7 @@ class MotorcycleModel:
         body wrenches and joint torques (one kernel, which also takes over the advanced
         carcass deflections), ``pin.aba``, ``v += h a`` and ``dq = h v`` (a kernel),
         ``q (+)= dq`` (``pin.integrate``)."""
+        self.anchor_roads(d)
         if self.fixed_frame:
             self._step_fixed_frame(d, dt)
             return
@@ -433,6 +435,28 @@ class MotorcycleModel:
             d.invalidate_kinematics()  # (Euler: the forces kernel marked it used)
         d.q, d.v, d.z = q, v, z
         self.last_h = h
+
+    @staticmethod
+    def anchor_roads(d: MotorcycleData) -> None:
+        """Anchor each road input of a sloped road at the tyre's contact point of now
+        (the start of a step), where the road was evaluated: over the step the tyre
+        rides the plane through that point, the input height and the input normal. (The
+        plane through the input height under the tyre's current lowest point instead,
+        held over a step of length dt at speed v, is a staircase of steps slope x v dt
+        high: 2 cm on a 10 deg ramp at 12 m/s and 10 ms, more than the tyre's static
+        deflection, which unloads the tyres on a ramp.) A level road's inputs need no
+        anchor and keep it unchanged."""
+        W = d.W
+        r = kn.W_ROAD
+        if (W.item(r + 1) == 0.0 and W.item(r + 2) == 0.0 and W.item(r + 5) == 0.0
+                and W.item(r + 6) == 0.0):
+            return
+        a = kn.W_ANCHOR
+        f, b = kn.O_CONTACT_FRONT, kn.O_CONTACT_REAR
+        new = (W.item(f), W.item(f + 1), W.item(b), W.item(b + 1))
+        if new != tuple(W[a:a + 4].tolist()):
+            W[a:a + 4] = new
+            d.invalidate_kinematics()  # the last evaluation used the former anchor
 
     # falls --------------------------------------------------------------------------------
     @property

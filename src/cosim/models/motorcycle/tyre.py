@@ -93,7 +93,7 @@ def tyre_constants(t: Tyre) -> np.ndarray:
 @njit
 def wheel_frame(T: np.ndarray, frame: np.ndarray, vel: np.ndarray, road: np.ndarray,
                 u_x: float, u_y: float, h_step: float, res: np.ndarray,
-                wrench: np.ndarray) -> None:
+                wrench: np.ndarray, anchor_x: float, anchor_y: float) -> None:
     """The tyre equations of :func:`evaluate` in the wheel joint frame (compiled).
 
     ``T`` the tyre's packed constants (:func:`tyre_constants`); ``frame`` the wheel
@@ -101,7 +101,10 @@ def wheel_frame(T: np.ndarray, frame: np.ndarray, vel: np.ndarray, road: np.ndar
     column-major, then the origin = wheel centre (m, world)); ``vel`` its spatial
     velocity (linear (m/s) at the centre, angular (rad/s), both wheel axes); ``road``
     (h, n_x, n_y, n_z): road height (m) and unit normal (world); ``u_x``, ``u_y``,
-    ``h_step`` as in :func:`evaluate`. Writes the results into ``res`` (indices
+    ``h_step`` as in :func:`evaluate`; ``anchor_x``, ``anchor_y`` (m, world): where the
+    road plane passes through height h (the point the road was evaluated at); NaN: under
+    the torus's lowest point (the plane through (P_x, P_y, h), as :func:`evaluate`).
+    Writes the results into ``res`` (indices
     ``R_*``; ``contact`` in world coordinates) and the wrench on the wheel (force (N),
     moment about the wheel centre (N m), wheel axes) into ``wrench``. The spin axis is
     the local y axis, so the cross products with it collapse."""
@@ -124,8 +127,12 @@ def wheel_frame(T: np.ndarray, frame: np.ndarray, vel: np.ndarray, road: np.ndar
     xx, xz = nz / dn, -nx / dn
     # lowest point of the torus relative to the centre: rc d - rho n
     px, py, pz = -rc * nx / dn - rho * nx, -rho * ny, -rc * nz / dn - rho * nz
-    # signed height above the road plane (world z of the point against h)
+    # signed height above the road plane (world z of the point against h): the plane
+    # through (P_x, P_y, h), or through (anchor_x, anchor_y, h) when the anchor is given
     s = nwz * (cz + a20 * px + a21 * py + a22 * pz - h)
+    if anchor_x == anchor_x and (nwx != 0.0 or nwy != 0.0):  # not NaN, a sloped road
+        s += (nwx * (cx + a00 * px + a01 * py + a02 * pz - anchor_x)
+              + nwy * (cy + a10 * px + a11 * py + a12 * pz - anchor_y))
     gam = math.asin(ny if -1.0 <= ny <= 1.0 else (1.0 if ny > 0.0 else -1.0))
     # contact point on the road, relative to the centre (wheel axes) and world
     rx, ry, rz = px - s * nx, py - s * ny, pz - s * nz
