@@ -24,10 +24,10 @@ communication step). The exact variable list is docs/interfaces.md (``OUTPUTS``/
   (docs/motorcycle.md, "Mock-up").
 
 The inputs and outputs are the model's own workspace arrays (the kernels read and write
-them in place); the energy and the port kinematics are evaluated only when one of their
-outputs is read after a step. In initialisation mode the outputs are those of the
-initial state of the parameters set so far (and of the road inputs set so far). FMU
-state: the mechanical state (q, v, tyre deflections) and the workspace.
+them in place); the energy, the port kinematics and the centre of mass are evaluated
+only when one of their outputs is read after a step. In initialisation mode the
+outputs are those of the initial state of the parameters set so far (and of the road
+inputs set so far). FMU state: the mechanical state (q, v, tyre deflections) and the workspace.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ import yaml
 
 from cosim.fmuvars import FmuAdapter, Group, Param, Signal
 from cosim.models.motorcycle.interface import (
+    I_COM,
     I_ENERGY,
     I_PORTS,
     INPUTS,
@@ -90,7 +91,8 @@ class Motorcycle(FmuAdapter):
         # vehicle state and tyres: with every step; in initialisation also the road
         Group(tuple(_OUT[:I_ENERGY]), init_depends=_PARAMS + _ROAD),
         Group((_OUT[I_ENERGY],), update="_energy", init_depends=_PARAMS + _ROAD),
-        Group(tuple(_OUT[I_PORTS:]), update="_ports", init_depends=_PARAMS),
+        Group(tuple(_OUT[I_PORTS:I_COM]), update="_ports", init_depends=_PARAMS),
+        Group(tuple(_OUT[I_COM:]), update="_com", init_depends=_PARAMS),
     )
 
     def build(self) -> None:
@@ -116,6 +118,7 @@ class Motorcycle(FmuAdapter):
         # in the data; both write into the output array
         self._energy = partial(ev.energy, d, kinematics_current=True)
         self._ports = partial(ev.update_ports, d)
+        self._com = partial(ev.update_com, d)
         self.initial_outputs()
 
     def initial_outputs(self) -> None:

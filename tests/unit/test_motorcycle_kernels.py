@@ -202,7 +202,7 @@ def test_core_and_port_outputs_match_numpy(name: str) -> None:
             sign = 1.0 if quat.w >= 0.0 else -1.0
             out += [*(Rb @ pt + t), *(sign * np.array([quat.w, quat.x, quat.y, quat.z])),
                     *(Rb @ (vl + np.cross(wl, pt))), *(Rb @ wl)]
-        assert len(ports) == len(OUTPUTS) - I_PORTS
+        assert len(ports) == len(OUTPUTS) - I_PORTS - 6  # the centre of mass after them
         close(ports, out, 100.0)
 
 

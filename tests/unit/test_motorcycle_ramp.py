@@ -63,3 +63,19 @@ def test_tyre_loads_on_the_ramp_straight_are_m_g_cos_theta(dt, substeps):
     total = rows[on, 2] + rows[on, 3]
     assert np.min(total) > 0.0  # never airborne on the ramp
     assert np.mean(total) == pytest.approx(weight * math.cos(THETA) - lift, rel=1e-3)
+
+
+def test_centre_of_mass_output_is_the_mass_weighted_sum():
+    """``com_*`` at the design configuration (rear contact at the origin) equals the
+    hand sum of the parameter set's body masses and centres (``static_design``), and
+    ``com_v_*`` a pure translation's velocity."""
+    from cosim.models.motorcycle.model import static_design
+
+    p = load_parameters("sport_touring", {"lumped_rider": True})
+    m = MotorcycleModel(p)
+    d = m.create_data()
+    d.v[0:3] = (3.0, -1.0, 0.5)  # main frame translating (its axes = world here)
+    m.kinematics(d, d.q, d.v, d.z)
+    com = OutputEvaluator(m).com(d)
+    assert com[:3] == pytest.approx(static_design(p).com, abs=1e-12)
+    assert com[3:] == pytest.approx((3.0, -1.0, 0.5), abs=1e-12)

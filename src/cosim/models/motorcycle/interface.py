@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 
 from cosim.models.contract import PORT_WRENCH, PORTS
 from cosim.models.mbs.spatial import rotation_from_yrp
@@ -20,7 +21,7 @@ from cosim.models.motorcycle.linear import q_from_coords, steady_straight
 from cosim.models.motorcycle.model import MotorcycleData, MotorcycleModel
 from cosim.models.motorcycle.signals import INPUTS, OUTPUTS, ROAD_MEMBERS
 
-__all__ = ["INPUTS", "OUTPUTS", "I_ENERGY", "I_PORTS", "N_CORE", "OutputEvaluator",
+__all__ = ["INPUTS", "OUTPUTS", "I_COM", "I_ENERGY", "I_PORTS", "N_CORE", "OutputEvaluator",
            "apply_input", "hold_frame", "initial_state", "input_slot"]
 
 
@@ -52,6 +53,7 @@ def apply_input(d: MotorcycleData, name: str, value: float) -> None:
 N_CORE = kn.N_CORE
 I_ENERGY = kn.W_ENERGY - kn.W_CORE
 I_PORTS = kn.W_PORT_OUT - kn.W_CORE
+I_COM = kn.W_COM - kn.W_CORE
 
 
 class OutputEvaluator:
@@ -101,6 +103,20 @@ class OutputEvaluator:
         self.update_ports(d)
         return d.W[kn.W_PORT_OUT:kn.W_PORT_OUT + kn.N_PORT_OUT].tolist()
 
+    def update_com(self, d: MotorcycleData) -> None:
+        """Centre of mass (m) and its velocity (m/s), world, of the current state into
+        :meth:`values` (Pinocchio's ``centerOfMass``; with the lumped rider if any)."""
+        m = self.model
+        pin.centerOfMass(m.pin_model, d.pin_data, d.q, d.v)
+        W = d.W
+        W[kn.W_COM:kn.W_COM + 3] = d.pin_data.com[0]
+        W[kn.W_COM + 3:kn.W_COM + 6] = d.pin_data.vcom[0]
+
+    def com(self, d: MotorcycleData) -> list[float]:
+        """``com_x y z`` (m) and ``com_v_x y z`` (m/s), world, of the current state."""
+        self.update_com(d)
+        return d.W[kn.W_COM:kn.W_COM + 6].tolist()
+
     @staticmethod
     def values(d: MotorcycleData) -> np.ndarray:
         """All outputs in :data:`OUTPUTS` order as last evaluated: a view of ``d``'s
@@ -113,6 +129,7 @@ class OutputEvaluator:
         out = self.core(d, fresh)
         out.append(self.energy(d))
         out += self.ports(d)
+        out += self.com(d)
         return out
 
 

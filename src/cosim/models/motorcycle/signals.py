@@ -46,6 +46,12 @@ OUTPUTS["energy_total"] = ("J", "kinetic + gravitational + suspension and tyre s
 for _p in PORTS:
     for _m, _u, _d in PORT_KINEMATICS:
         OUTPUTS[f"{_p}.{_m}"] = (_u, f"{_PORT_WHAT[_p]}: {_d}")
+for _a in "xyz":
+    OUTPUTS[f"com_{_a}"] = ("m", f"centre of mass of the motorcycle (its lumped rider "
+                                 f"included), world {_a}")
+for _a in "xyz":
+    OUTPUTS[f"com_v_{_a}"] = ("m/s", f"velocity of the motorcycle's centre of mass, "
+                                     f"world {_a}")
 
 INPUTS: dict[str, tuple[str, str, float]] = {
     "drive_torque": ("N.m", "rear wheel drive torque (reacts on the swingarm)", 0.0),
