@@ -43,6 +43,8 @@ outputs:
   - motorcycle.com_z
   - motorcycle.com_v_x
   - motorcycle.com_v_z
+  - motorcycle.peg_left.r_x
+  - motorcycle.peg_left.r_z
   - road.s
   - road.lateral_offset
   - road.road_front.z

@@ -14,20 +14,24 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 import cosim
 from cosim.analysis.jump import G, ballistic_time, flights, seat_regained, system_com
 from cosim.build import REPO_ROOT
 from cosim.models.motorcycle.model import static_design
 from cosim.models.motorcycle.params import load_parameters
+from cosim.models.road.surface import Feature, RoadSurface
 
-RAMP_S, RAMP_L, LIP_DEG = 60.0, 8.0, 13.0  # configs/jump.yaml's vars
-SPEED = 12.0
+CONFIG = REPO_ROOT / "configs" / "jump.yaml"
+VARS = yaml.safe_load(CONFIG.read_text())["vars"]  # the ramp and speed, stated there
+RAMP_S, RAMP_L, RAMP_H = VARS["ramp_s"], VARS["ramp_length"], VARS["ramp_height"]
+LIP_DEG, SPEED = VARS["lip_angle"], VARS["speed"]
 
 
 @pytest.fixture(scope="module")
 def jump(fmu_dir, tmp_path_factory):
-    r = cosim.run(REPO_ROOT / "configs" / "jump.yaml", out=tmp_path_factory.mktemp("jump"))
+    r = cosim.run(CONFIG, out=tmp_path_factory.mktemp("jump"))
     assert r.metadata["status"] == "ok", r.metadata.get("reason")  # no fall ended it
     d = r.data
     t = d["time"].to_numpy()
@@ -101,6 +105,21 @@ def test_landed_without_a_fall_rider_back_on_the_saddle(jump):
     settled = t > t[-1] - 1.0  # the last second: seated at the static load
     static = -np.mean(seat[(t > 2.0) & (t < 4.0)])
     assert -np.mean(seat[settled]) == pytest.approx(static, rel=0.05)
+
+
+@pytest.mark.slow
+def test_fall_check_kept_its_margin_over_the_ramp(jump):
+    """The motorcycle's fall check (a footpeg below the road height at the rear
+    contact) never came near: its margin and the footpeg's true clearance above the
+    closed-form ramp under it stay above 0.2 m (both 0.27 m at the landing's deepest
+    compression; 0.34 m riding level)."""
+    d, _, _ = jump
+    surf = RoadSurface(400.0, None, (Feature("takeoff", RAMP_S, RAMP_L, RAMP_H,
+                                             math.radians(LIP_DEG)),))
+    peg_z = d["motorcycle.peg_left.r_z"].to_numpy()
+    ground = np.array([surf.height_slope(x)[0] for x in d["motorcycle.peg_left.r_x"]])
+    assert np.min(peg_z - ground) > 0.2
+    assert np.min(peg_z - d["road.road_rear.z"].to_numpy()) > 0.2
 
 
 @pytest.mark.slow

@@ -106,10 +106,12 @@ def topout_travel(preload: float, k: float, k_stop: float) -> float:
     return -preload / (k + k_stop)
 
 
-def plot_jump(data, path: str | Path, lip: float | None = None) -> None:
+def plot_jump(data, path: str | Path, lip: float | None = None,
+              stops: tuple[float, float] | None = None) -> None:
     """The jump's figure from a run's results (a pandas DataFrame of ``configs/jump.yaml``'s
-    outputs): road and contact heights, tyre loads, seat force, suspension travels
-    against time, the flight shaded. ``lip`` (m): the lip's arc length, marked."""
+    outputs): road and centre-of-mass heights, tyre loads, seat force, suspension
+    travels against time, the flight shaded. ``lip`` (m): the lip's arc length, in the
+    title; ``stops`` (m): the front and rear travel_max, drawn."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -134,7 +136,11 @@ def plot_jump(data, path: str | Path, lip: float | None = None) -> None:
     ax[2].set_ylabel("seat force (kN)")
     ax[3].plot(tw, data["motorcycle.travel_front"][win] * 1e3, label="front (along fork)")
     ax[3].plot(tw, data["motorcycle.travel_rear"][win] * 1e3, label="rear (at wheel)")
-    ax[3].set_ylabel("suspension travel (mm)")
+    if stops is not None:
+        for k, s in enumerate(stops):
+            ax[3].axhline(s * 1e3, color=f"C{k}", ls="--", lw=0.8)
+        ax[3].axhline(0.0, color="k", ls="--", lw=0.8)
+    ax[3].set_ylabel("suspension travel (mm)\n(stops dashed)")
     ax[3].set_xlabel("time (s)")
     for a in ax:
         for f in fl:
@@ -161,8 +167,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if len(args) not in (2, 3):
         print("usage: python -m cosim.analysis.jump RUN_DIR FIGURE [LIP_S]", file=sys.stderr)
         return 2
+    from cosim.models.motorcycle.params import load_parameters
+
     data = pd.read_parquet(Path(args[0]) / "results.parquet")
-    plot_jump(data, args[1], float(args[2]) if len(args) == 3 else None)
+    p = load_parameters("sport_touring")  # the parameter set of configs/jump.yaml
+    plot_jump(data, args[1], float(args[2]) if len(args) == 3 else None,
+              (p.front_suspension.travel_max, p.rear_suspension.travel_max))
     return 0
 
 
