@@ -79,3 +79,51 @@ def test_centre_of_mass_output_is_the_mass_weighted_sum():
     com = OutputEvaluator(m).com(d)
     assert com[:3] == pytest.approx(static_design(p).com, abs=1e-12)
     assert com[3:] == pytest.approx((3.0, -1.0, 0.5), abs=1e-12)
+
+
+def rough_ride(dt: float, substeps: int, lag: int) -> tuple[float, float, float]:
+    """(front tyre off-road fraction, std of its load (N), std of the main frame's
+    vertical acceleration (m/s2)) over 2-12 s of the lumped-rider machine at 20 m/s on
+    ISO 8608 class D (seed 1), the road evaluated at the contact points of ``lag``
+    communication points before the step (1: as under the Jacobi master)."""
+    from cosim.models.road.surface import RoughnessParams
+
+    surf = RoadSurface(600.0, RoughnessParams("D", seed=1, fade_in=10.0))
+    p = load_parameters("sport_touring", {"lumped_rider": True})
+    m = MotorcycleModel(p, substeps=substeps)
+    d = m.create_data()
+    drive = initial_state(m, d, 20.0)
+    ev = OutputEvaluator(m)
+    out = ev.core(d)
+    i = {n: NAMES.index(n) for n in ("contact_front.x", "contact_rear.x", "speed",
+                                      "tyre_front.F_z")}
+    seen = [(out[i["contact_front.x"]], out[i["contact_rear.x"]])]
+    fz, z = [], []
+    for k in range(round(12.0 / dt)):
+        xs = seen[max(0, len(seen) - 1 - lag)]
+        for row in (0, 1):
+            d.road[row] = surf.height_normal(xs[row], 0.0)
+        d.drive_torque = drive + 150.0 * (20.0 - out[i["speed"]])
+        m.step(d, dt)
+        out = ev.core(d)
+        seen.append((out[i["contact_front.x"]], out[i["contact_rear.x"]]))
+        if (k + 1) * dt > 2.0:
+            fz.append(out[i["tyre_front.F_z"]])
+            z.append(float(d.q[2]))
+    fz_a = np.array(fz)
+    acc = np.diff(np.array(z), 2) / dt**2
+    return float(np.mean(fz_a == 0.0)), float(fz_a.std()), float(acc.std())
+
+
+@pytest.mark.slow
+def test_rough_road_at_the_comfort_step():
+    """On a class D road at 20 m/s (the comfort study's road) with the road held over
+    2.5 ms steps under the Jacobi lag, against the road evaluated every 0.25 ms:
+    measured frame vertical acceleration std +0.6 % (the former plane under the tyre:
+    -0.2 %), front load std +3.2 % (-5.1 %), front tyre off the road 15.0 % of the
+    time (11.9 %; 0.25 ms: 13.8 %). At 10 ms: +23 % on the load std (-24 % before)."""
+    off0, fz0, acc0 = rough_ride(0.00025, 1, 0)
+    off, fz, acc = rough_ride(0.0025, 5, 1)
+    assert acc == pytest.approx(acc0, rel=0.01)
+    assert fz == pytest.approx(fz0, rel=0.05)
+    assert off == pytest.approx(off0, abs=0.02)
