@@ -25,6 +25,11 @@ variables are those of docs/interfaces.md (rider section); parameters:
 Outputs ``anthropometry.female stature mass`` repeat the parameters, valid in
 initialisation mode, for the controller's arm map (the rider stated once).
 
+A state that is no longer finite ends the simulation the FMI 2.0 way
+(``FmuAdapter.end_simulation``: ``fmi2Discard``, ``fmi2Terminated`` true), the reason
+naming the joint of the first bad coordinate (``RiderBody.state_reason``), before a NaN
+reaches the motorcycle through the port forces.
+
 Initialisation (exit of initialisation mode): the body is placed by inverse kinematics
 on the port positions read then (hands on the grips, pelvis on the saddle, feet on the
 pegs), settled to static equilibrium with the ports at rest, and given the saddle port's
@@ -92,6 +97,9 @@ def _body_outputs() -> tuple[Signal, ...]:
     out += [Signal(f"angle.{d}", "rad", f"joint angle {d} (spherical: rotation vector "
                    "component)") for d in DOFS]
     out += [Signal(f"torque.{d}", "N.m", f"actuator torque of joint DOF {d}") for d in DOFS]
+    out.append(Signal("steer.felt_torque", "N.m", "torque the hands put on the bars about "
+                      "the steering axis over the last step (positive turning left; "
+                      "steering by torque)"))
     return tuple(out)
 
 
@@ -210,6 +218,9 @@ class RiderBody(FmuAdapter):
         body.set_port_rows(u[:N_PORT_IN].reshape(len(PORTS), 13))
         body.step(step_size)
         self._port_outputs()
+        reason = body.state_reason(current_time + step_size)
+        if reason is not None:
+            self.end_simulation(reason)
 
     def _port_outputs(self) -> None:
         self.y[:N_PORT_OUT] = self._body.port_W.reshape(-1)
@@ -227,6 +238,7 @@ class RiderBody(FmuAdapter):
         nd = len(DOFS)
         y[n + 10 : n + 10 + nd] = body.joint_angles[self._dof_out]
         y[n + 10 + nd : n + 10 + 2 * nd] = body.joint_torques[self._dof_out]
+        y[n + 10 + 2 * nd] = body.steer_felt
 
     def _comfort_outputs(self) -> None:
         n = self._comfort_at

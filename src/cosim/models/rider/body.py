@@ -47,11 +47,16 @@ from cosim.models.rider.kernels import (
     joint_angles,
     pack_constants,
     pack_layout,
+    wobble_step_ratio,
 )
 from cosim.models.rider.model import PORTS, RiderModel, build_model
 from cosim.models.rider.params import RiderParams, load_params
+from cosim.models.rider.steering import arm_torques, felt_torque
 
 logger = logging.getLogger(__name__)
+
+#: rad/s or m/s: a generalised velocity beyond this is a diverging integration
+RATE_DIVERGED = 1.0e3
 
 
 @dataclass
@@ -112,6 +117,13 @@ def _joint_index_maps(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndar
         else:
             raise ValueError(f"no Euler update for joint type {kind}")
     return tuple(np.array(x, dtype=np.int64).reshape(-1, 2) for x in (free, sph, lin))
+
+
+def _joint_of(model: pin.Model, start, size, k: int) -> str:
+    """The name of the joint whose coordinates (q or v: their start indices and sizes)
+    hold index k."""
+    return model.names[next(j for j in range(1, model.njoints)
+                            if start[j] <= k < start[j] + size[j])]  # fmt: skip
 
 
 def _actuator_params(rm: RiderModel) -> ActuatorParams:
@@ -184,6 +196,10 @@ class RiderBody:
         self.disturbance = np.zeros(3)  #: N m, lumbus torque (lumbus joint axes)
         #: N m, steering torque the arms apply about the steering axis (``steering``)
         self.steer_torque = 0.0
+        #: N m, the torque the hands put on the bars about the steering axis over the last
+        #: step (``steering.felt_torque``; steering by torque)
+        self.steer_felt = 0.0
+        self._steer_axis_world = np.zeros(3)
         #: (3,) the steering axis in the grip port frames (``steering.steer_axis_local``)
         self.steer_axis = np.array([-math.sin(0.4538), 0.0, math.cos(0.4538)])
         names = self.rm.dof_names
@@ -421,6 +437,11 @@ class RiderBody:
         elif self.act.bias[self._arm_all].any():
             self.act.bias[self._arm_all] = 0.0
         n = max(1, math.ceil(dt / self.h_internal_max - 1e-9))
+        law = self.rm.wob_law
+        r = wobble_step_ratio(self.q, self.v, self.rm.wob_q, self.rm.wob_v, self._wob_coef,
+                              self._wob_exp, law.mass6)  # fmt: skip
+        if r < 1.0:  # the hardening wobbling masses want a smaller step (their limit)
+            n = max(n, math.ceil(dt / (self.h_internal_max * r) - 1e-9))
         h = dt / n
         self._advance(self._acceleration(h), h)
         W = self._react.copy()
@@ -430,18 +451,38 @@ class RiderBody:
         if n > 1:
             W /= n
         self.port_W = W  #: (5, 6): port_F and port_T side by side (the FMU's output rows)
+        if self.steer_torque:
+            self.steer_felt = felt_torque(self._ports[1:3, 0:3], W[1:3], self._steer_axis_world)
         self.port_F, self.port_T = W[:, :3], W[:, 3:]
         return self.port_F, self.port_T
 
+    def state_reason(self, t: float) -> str | None:
+        """Why the simulation should end at time ``t`` (s), or None: q or v not finite, or
+        a generalised velocity beyond ``RATE_DIVERGED`` (a diverging integration; joint
+        rates of the body stay below ~50 rad/s), naming the Pinocchio joint of the first
+        bad coordinate (a bone joint, ``pelvis`` or ``wobble_<segment>``)."""
+        q, v = self.q, self.v
+        total = float(q.sum() + v.sum())
+        if math.isfinite(total) and float(np.abs(v).max()) < RATE_DIVERGED:
+            return None
+        m = self.model
+        for name, x, start, size in (("q", q, m.idx_qs, m.nqs), ("v", v, m.idx_vs, m.nvs)):
+            bad = np.flatnonzero(~np.isfinite(x))
+            if bad.size:
+                return (f"state not finite at t = {t:.3f} s (first: {name}[{bad[0]}], joint "
+                        f"{_joint_of(m, start, size, int(bad[0]))})")
+        k = int(np.argmax(np.abs(v)))
+        return (f"state diverging at t = {t:.3f} s (v[{k}] = {v[k]:.3g}, joint "
+                f"{_joint_of(m, m.idx_vs, m.nvs, k)})")
+
     def _steer_bias(self) -> None:
         """The arm torques of ``steer_torque`` at the step start into ``act.bias``."""
-        from cosim.models.rider.steering import arm_torques
-
         w, x, y, z = self._ports[1, 3:7] / np.linalg.norm(self._ports[1, 3:7])
         R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                       [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                       [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-        tau = arm_torques(self, self.steer_torque, R @ self.steer_axis)
+        self._steer_axis_world = R @ self.steer_axis
+        tau = arm_torques(self, self.steer_torque, self._steer_axis_world)
         self.act.bias[self._arm_all] = tau[self._arm_all]
 
     def _advance(self, a: np.ndarray, h: float) -> None:
