@@ -45,3 +45,20 @@ def test_bad_config_is_an_error(tmp_path, capsys) -> None:
     cfg.write_text("fmus: {a: {fmu: road}}\n")
     assert stability_main([str(cfg), "--speeds", "1"]) == 2
     assert "exactly one instance" in capsys.readouterr().err
+
+
+def test_config_extends_vars_and_set(tmp_path, capsys) -> None:
+    """The config's extends chain and vars are resolved and --set overrides them: the
+    weave study config's machine is sport_touring with its steering damper variable."""
+    from cosim.analysis.stability import params_from_config
+
+    study = "configs/studies/weave_machine.yaml"
+    assert params_from_config(study).steering_damper == 6.0
+    assert params_from_config(study, sets=["steering_damper=10"]).steering_damper == 10.0
+    assert params_from_config("configs/studies/weave.yaml").lumped_rider is False
+    with pytest.raises(ValueError, match="did you mean steering_damper"):
+        params_from_config(study, sets=["steering_dampr=3"])
+    assert stability_main([study, "--speeds", "60", "--set", "steering_damper=10",
+                           "--json"]) == 0
+    weave = json.loads(capsys.readouterr().out)[0]["modes"]["weave"]
+    assert weave == pytest.approx([-0.0979, 22.0561], abs=2e-4)
