@@ -183,11 +183,11 @@ def bench_model(n: int = 500) -> dict[str, float]:
 
     def forces() -> None:
         evaluate(body._oM, body._vJ, body._fJ, body._liR, body.q, body.v, body.tau.copy(),
-                 body._ports, 0.0, body.R_off, 1e-3, body._layout, body._consts,
+                 body._ports, 0.0, body.R_off, 1e-3, body.rm.layout, body._consts,
                  body._work.copy(), act.mode, act.set_value, act.q0, act.torque_in,
                  act.bias, body.disturbance, act.integ.copy(), act.tau)
 
-    maps, q_new, v, a = body._joint_kinds, np.empty_like(body.q), body.v.copy(), body.a
+    maps, q_new, v, a = body.rm.joint_kinds, np.empty_like(body.q), body.v.copy(), body.a
 
     def euler() -> None:
         euler_advance(body.q, v, a, 1e-3, *maps, q_new)

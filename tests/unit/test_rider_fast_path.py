@@ -23,6 +23,9 @@ from cosim.models.rider.init import initialise
 from cosim.models.rider.wobbling import wobble_law
 
 H = 1e-3
+#: the data's views into its work and constant arrays
+PACKED = ("_anchors", "_anchors_new", "_react", "_pts_local", "_seat_p", "_grip_p",
+          "_peg_p", "_wob_exp", "_gains", "_wob_coef")
 
 
 def _moving_ports(rest: PortKinematics, rng: np.random.Generator) -> PortKinematics:
@@ -101,7 +104,7 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
     Rq = quat_xyzw_to_matrix(q[rm.sph_q])
     Rr = rotvec_to_matrix(ref[rm.sph_dof])
     e[rm.sph_dof] = -gibbs_from_matrix(Rr.transpose(0, 2, 1) @ Rq)
-    act.bias[body._lumbus] = body.disturbance
+    act.bias[body.rm.lumbus] = body.disturbance
     tau_joint = act.torques(e, v[rm.dof_v], H)
     # wobbling masses: eq. 1 on the Gibbs vector, velocity into the bone frame
     qw, vw = q[rm.wob_q], v[rm.wob_v]
@@ -230,7 +233,7 @@ def test_packed_arrays_are_rebound_in_a_copy(riding) -> None:
     constant arrays: a strength change of the copy reaches its kernel only."""
     body = riding[0]
     c = copy.deepcopy(body)
-    for name in RiderBody._PACKED:
+    for name in PACKED:
         base = c._work if name in ("_anchors", "_anchors_new", "_react") else c._consts
         assert np.shares_memory(getattr(c, name), base), name
         assert not np.shares_memory(getattr(c, name), body._consts), name

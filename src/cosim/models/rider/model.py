@@ -13,20 +13,35 @@ bone and soft tissue exactly; with explicit coupling between separate integratio
 soft tissue (10-20 Hz, 50-60 % of the limb mass) would need iteration or smaller steps.
 Pinocchio's ABA over 143 DOFs costs 15-25 us, well inside the step budget.
 
-Model (immutable, this module) and state (``body.RiderBody``) are kept apart.
+Model and data are kept apart, as for the motorcycle: ``RiderModel`` (this module) is
+constant (built from gender, stature, mass and the parameters: ``rider_model``);
+``model.create_data()`` gives a ``data.RiderData`` holding all mutable state, and
+``model.step(data, dt)`` advances it (``data.step``). Several riders share one model.
+``body.RiderBody`` pairs one model and one data for callers that want one object.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from cosim.models.contract import PORTS  # noqa: F401 (re-exported: the port order)
-from cosim.models.rider.anthropometry import SEGMENT_ORDER, Anthropometry, load_geometry
-from cosim.models.rider.params import JointSpec, RiderParams
+from cosim.models.rider.actuators import DEFINED, ActuatorParams
+from cosim.models.rider.anthropometry import (
+    SEGMENT_ORDER,
+    Anthropometry,
+    anthropometry,
+    load_geometry,
+)
+from cosim.models.rider.kernels import pack_layout
+from cosim.models.rider.params import JointSpec, RiderParams, load_params
 from cosim.models.rider.wobbling import WobbleLaw
+
+if TYPE_CHECKING:
+    from cosim.models.rider.data import PortKinematics, RiderData
 
 _AXIS = {"x": np.array([1.0, 0.0, 0.0]), "y": np.array([0.0, 1.0, 0.0]),
          "z": np.array([0.0, 0.0, 1.0])}  # fmt: skip
@@ -47,9 +62,28 @@ def _segment_type(name: str) -> str:
     return name.replace("_left", "").replace("_right", "")
 
 
+def joint_index_maps(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, v) start indices of the free-flyer and the spherical joints, and (q, v)
+    indices of every angle coordinate (revolute, universal): ``kernels.euler_advance``."""
+    free, sph, lin = [], [], []
+    for j in model.joints[1:]:
+        kind = j.shortname()
+        if kind == "JointModelFreeFlyer":
+            free.append((j.idx_q, j.idx_v))
+        elif kind == "JointModelSpherical":
+            sph.append((j.idx_q, j.idx_v))
+        elif kind in ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelUniversal"):
+            lin.extend((j.idx_q + k, j.idx_v + k) for k in range(j.nq))
+        else:
+            raise ValueError(f"no Euler update for joint type {kind}")
+    return tuple(np.array(x, dtype=np.int64).reshape(-1, 2) for x in (free, sph, lin))
+
+
 @dataclass(frozen=True)
 class RiderModel:
-    """Topology, mass properties and index maps of one rider (no mutable state)."""
+    """Topology, mass properties, index maps and law constants of one rider (no state
+    but the armature loaded in ``model``, see ``data``). ``create_data`` gives a state,
+    ``step(data, dt)`` advances it."""
 
     anthro: Anthropometry
     params: RiderParams
@@ -71,10 +105,72 @@ class RiderModel:
     foot_point: np.ndarray  #: (2, 3) peg contact point in the foot frames, m
     seat_centre: np.ndarray  #: (3,) sphere centre in the pelvis frame, m
     contact_joint: tuple[int, ...]  #: joint ids of (pelvis, hand_l, hand_r, foot_l, foot_r)
+    #: (5, 3) m, contact body points in their joint frames: seat centre, grips, feet
+    pts_local: np.ndarray = field(repr=False)
+    layout: np.ndarray = field(repr=False)  #: the kernels' index maps (``pack_layout``)
+    joint_kinds: tuple = field(repr=False)  #: ``joint_index_maps`` (``euler_advance``)
+    #: (pelvis joint, head joint, pelvis output point, head CoM point) of ``outputs``
+    out_frames: tuple = field(repr=False)
+    weight: float = 0.0  #: N, body weight
+    defined_modes: np.ndarray = field(repr=False, default=None)  #: (35,) riding modes
+    arm_dofs: dict = field(repr=False, default=None)  #: side -> shoulder, elbow, wrist DOFs
+    arm_all: np.ndarray = field(repr=False, default=None)  #: both arms' DOFs
+    lumbus: np.ndarray = field(repr=False, default=None)  #: the lumbus DOFs (x, y, z)
+    actuator_params: ActuatorParams = field(repr=False, default=None)  #: table 4 per DOF
+    #: the data whose armature is loaded in ``model`` ([armature array] or [None])
+    armature_of: list = field(repr=False, compare=False, default_factory=lambda: [None])
 
     @property
     def mass(self) -> float:
         return self.anthro.total_mass()
+
+    @property
+    def pin_model(self) -> pin.Model:
+        """Pinocchio's model (the motorcycle model's name for it)."""
+        return self.model
+
+    @property
+    def nq(self) -> int:
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        return self.model.nv
+
+    def create_data(self, strength: float = 1.0, h_max: float = 1e-3) -> RiderData:
+        """A fresh state: neutral configuration at rest, the riding actuator modes, the
+        ports at the parameter file's rest positions; ``strength`` scales the joint
+        impedances (paper section 3.2), ``h_max`` (s) bounds the internal step. Place
+        it on the motorcycle with ``init.initialise``."""
+        from cosim.models.rider.data import RiderData
+
+        return RiderData(self, strength, h_max)
+
+    def step(self, data: RiderData, dt: float,
+             ports: PortKinematics | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Advance ``data`` by ``dt`` (s); returns the mean port forces and torques on
+        the motorcycle (5, 3), world (``data.step``)."""
+        from cosim.models.rider.data import step
+
+        return step(self, data, dt, ports)
+
+
+def rider_model(gender: str = "male", stature: float = 1.741, mass: float = 73.0,
+                params: RiderParams | None = None) -> RiderModel:
+    """The constant model of a rider of this gender, stature (m) and mass (kg) (de Leva
+    1996 anthropometry) with these parameters (default: the parameter files)."""
+    params = params if params is not None else load_params()
+    return build_model(anthropometry(gender, stature, mass), params)
+
+
+def _actuator_params(joints: tuple[JointSpec, ...], integral_time: float) -> ActuatorParams:
+    k, d, lim = [], [], []
+    for spec in joints:
+        for _ in spec.dofs:
+            k.append(spec.stiffness)
+            d.append(spec.damping)
+            lim.append(spec.torque_limit)
+    return ActuatorParams(np.array(k), np.array(d), np.array(lim), integral_time)
 
 
 def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
@@ -165,6 +261,24 @@ def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
         seg_joint["foot_left"],
         seg_joint["foot_right"],
     )
+    seat_centre = np.asarray(params.seat.centre, float)
+    foot_point = np.array(foot)
+    names = tuple(dof_names)
+    lumbus = np.array([names.index(f"lumbus_{a}") for a in "xyz"])
+    sph_q_a = np.array(sph_q, dtype=int).reshape(-1, 4)
+    sph_dof_a = np.array(sph_dof, dtype=int).reshape(-1, 3)
+    layout = pack_layout(
+        np.array(contact_joint), sph_q_a, sph_dof_a, np.array(ang_q, dtype=int),
+        np.array(ang_dof, dtype=int), np.array(dof_v), wob_q, wob_v,
+        np.array([wob_joint[s] for s in wob_segments]), lumbus,
+    )  # fmt: skip
+    arm_dofs = {side: np.array([i for i, n in enumerate(names) if n.startswith(
+        (f"shoulder_{side}", f"elbow_{side}", f"wrist_{side}"))]) for side in
+        ("left", "right")}  # fmt: skip
+    defined = set(params.defined_motion)
+    defined_modes = np.array(
+        [DEFINED if s.name in defined else 0 for s in ordered for _ in s.dofs], dtype=np.int8)
+    g = m.gravity.linear
     return RiderModel(
         anthro=anthro,
         params=params,
@@ -174,8 +288,8 @@ def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
         joints=tuple(ordered),
         dof_names=tuple(dof_names),
         dof_v=np.array(dof_v),
-        sph_q=np.array(sph_q, dtype=int).reshape(-1, 4),
-        sph_dof=np.array(sph_dof, dtype=int).reshape(-1, 3),
+        sph_q=sph_q_a,
+        sph_dof=sph_dof_a,
         ang_q=np.array(ang_q, dtype=int),
         ang_dof=np.array(ang_dof, dtype=int),
         wob_q=wob_q,
@@ -183,7 +297,18 @@ def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
         wob_law=law,
         wob_segments=wob_segments,
         hand_point=hand,
-        foot_point=np.array(foot),
-        seat_centre=np.asarray(params.seat.centre, float),
+        foot_point=foot_point,
+        seat_centre=seat_centre,
         contact_joint=contact_joint,
+        pts_local=np.vstack([seat_centre[None, :], hand, foot_point]),
+        layout=layout,
+        joint_kinds=joint_index_maps(m),
+        out_frames=(seg_joint["pelvis"], seg_joint["head"], pin.SE3.Identity(),
+                    pin.SE3(np.eye(3), np.asarray(anthro.segments["head"].com, float))),
+        weight=anthro.total_mass() * float(np.linalg.norm(g)),
+        defined_modes=defined_modes,
+        arm_dofs=arm_dofs,
+        arm_all=np.concatenate([arm_dofs["left"], arm_dofs["right"]]),
+        lumbus=lumbus,
+        actuator_params=_actuator_params(tuple(ordered), params.integral_time),
     )

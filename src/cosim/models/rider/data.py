@@ -1,0 +1,451 @@
+"""The rider body's mutable state and its time step: the Data of the Model/Data split.
+
+``RiderData`` holds everything that changes while one rider rides: the configuration
+``q`` and velocity ``v`` (Pinocchio's, nq = 150 / nv = 143), the last acceleration, the
+joint actuators (modes, set values, neutral posture, PID integrators, strength and the
+gains of that strength), the contact anchors and grip rest orientations, the port state
+(the five port rows, world frame ISO 8855), the inputs (lumbus disturbance, steering
+torque), the port reactions, the internal step (``h_max``, ``h_stable``) and its own
+Pinocchio data and external-force vector. The constant ``model.RiderModel`` holds
+topology, mass properties, index maps and law constants; ``model.step(data, dt)``
+(:func:`step`) advances one data. Several datas of one model step independently.
+
+Integration: semi-implicit (symplectic) Euler on the Lie group, v+ = v + h a, q+ = q (+)
+h v+ (Pinocchio's ``integrate``, compiled: ``kernels.euler_advance``), with h <= the
+internal step, and the linear joint and wobbling-mass dampers taken implicitly:
+(M + h D) (v+ - v) = h (f - D v), which is ABA with an armature h D on those DOFs (D
+diagonal in joint coordinates), so it costs nothing. Without it the trunk dampers of
+table 4 (lumbus 35, thorax 25 Nms/rad) on the abdomen's rigid part (I ~ 0.03 kg m^2)
+give D h / I > 2 and explicit Euler diverges at 1 ms. Springs stay explicit
+(symplectic: no numerical damping). Port kinematics are extrapolated linearly in
+position over the sub-steps of one call. Port forces are the mean over the sub-steps,
+so the impulse given to the motorcycle equals the impulse taken by the rider.
+
+The armature is a property of Pinocchio's model, which the datas of one model share:
+each data keeps its own (``armature``, for its step and strength) and loads it into the
+model before its ABA when another data's is loaded (``load_law``; one copy of 143
+floats). A model is therefore stepped by one thread at a time.
+
+Speed: one evaluation is Pinocchio's forwardKinematics and ABA around two compiled
+kernels (``kernels``: the contact wrenches; the joint actuators and wobbling masses),
+which read and write Pinocchio's data in place through buffer views (``bind_views``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from cosim.models.mbs.batched import buffer_view, quat_xyzw_to_matrix, rotvec_to_matrix
+from cosim.models.rider.actuators import TORQUE, JointActuators
+from cosim.models.rider.contacts import SEAT_FIELDS, gibbs_from_matrix, law_vector
+from cosim.models.rider.kernels import (
+    C_GAINS,
+    constant_views,
+    euler_advance,
+    evaluate,
+    joint_angles,
+    pack_constants,
+)
+
+if TYPE_CHECKING:
+    from cosim.models.rider.model import RiderModel
+
+PORTS = ("saddle", "grip_left", "grip_right", "peg_left", "peg_right")  #: = contract.PORTS
+
+
+@dataclass
+class PortKinematics:
+    """Kinematics of the five ports, rows in ``model.PORTS`` order, world frame.
+
+    r (5, 3) m position; q (5, 4) orientation quaternion (w, x, y, z), port -> world;
+    v (5, 3) m/s velocity; w (5, 3) rad/s angular velocity.
+    """
+
+    r: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    w: np.ndarray
+
+    @staticmethod
+    def at_rest(positions: dict[str, tuple[float, float, float]]) -> PortKinematics:
+        """Ports at these world positions (m), axes aligned with the world, not moving."""
+        r = np.array([positions[p] for p in PORTS], dtype=float)
+        q = np.tile([1.0, 0.0, 0.0, 0.0], (5, 1))
+        return PortKinematics(r, q, np.zeros((5, 3)), np.zeros((5, 3)))
+
+
+def angles_from_q(rm: RiderModel, q: np.ndarray) -> np.ndarray:
+    """Joint angles (rad, ``rm.dof_names`` order) of a configuration q: angle
+    coordinates, and rotation vectors of the spherical joints (``kernels.joint_angles``)."""
+    th = np.empty(len(rm.dof_names))
+    joint_angles(np.ascontiguousarray(q, dtype=float), rm.sph_q, rm.sph_dof, rm.ang_q,
+                 rm.ang_dof, th)  # fmt: skip
+    return th
+
+
+def q_with_angles(rm: RiderModel, q: np.ndarray, angles: np.ndarray) -> np.ndarray:
+    """A copy of q with the joint coordinates set from angles (``rm.dof_names`` order)."""
+    q = q.copy()
+    q[rm.ang_q] = angles[rm.ang_dof]
+    R = rotvec_to_matrix(angles[rm.sph_dof])
+    for k in range(R.shape[0]):
+        q[rm.sph_q[k]] = pin.Quaternion(R[k]).coeffs()
+    return q
+
+
+#: views into the Pinocchio data and fext, the work array and the constants (rebound
+#: after a copy: ``RiderData.__setstate__``)
+_VIEWS = ("_oM", "_liR", "_vJ", "_fJ", "_anchors", "_anchors_new", "_react", "_pts_local",
+          "_seat_p", "_grip_p", "_peg_p", "_wob_exp", "_gains", "_wob_coef")
+
+#: the arrays and values of the FMU state (``state``, ``set_state``): every mutable
+#: quantity the next step reads
+STATE_ARRAYS = ("q", "v", "a", "integ", "set_value", "q0", "torque_in", "mode", "R_off",
+                "anchors", "ports", "disturbance", "port_W", "steer_axis")
+
+
+class RiderData:
+    """Mutable state of one rider over a constant ``RiderModel`` (module doc).
+
+    The hot path reads ``pin_data`` and writes ``fext`` through numpy views of their
+    C++ buffers: replace neither; copies (``copy.deepcopy``, pickling) bind their own
+    views."""
+
+    def __init__(self, model: RiderModel, strength: float = 1.0, h_max: float = 1e-3) -> None:
+        m = model.model
+        self.pin_data = m.createData()
+        self.h_max = float(h_max)
+        #: s, the stability limit of the internal step times ``stability.SAFETY`` (set by
+        #: ``init.initialise``); None: h_max alone
+        self.h_stable: float | None = None
+        self.q = pin.neutral(m)
+        self.v = np.zeros(m.nv)
+        self.a = np.zeros(m.nv)
+        self.tau = np.zeros(m.nv)
+        self.act = JointActuators(model.actuator_params, strength)
+        #: the kernel's work array: anchors (seat x, y; feet x, y x 2; see the properties),
+        #: the same at the end of the step being taken, the port reactions (5 x 6, world)
+        self._work = np.zeros(42)
+        self.fext = pin.StdVec_Force()
+        for _ in range(m.njoints):
+            self.fext.append(pin.Force.Zero())
+        self.R_off = np.tile(np.eye(3), (2, 1, 1))  #: hand orientation in the grip frames
+        self.port_F = np.zeros((5, 3))  #: N, force on the motorcycle at each port, world
+        self.port_T = np.zeros((5, 3))  #: N m, torque on the motorcycle at each port, world
+        self.port_W = np.zeros((5, 6))  #: [port_F, port_T] per port
+        self.seat_penetration = 0.0  #: m
+        self.disturbance = np.zeros(3)  #: N m, lumbus torque (lumbus joint axes)
+        #: N m, steering torque the arms apply about the steering axis (``steering``)
+        self.steer_torque = 0.0
+        #: (3,) the steering axis in the grip port frames (``steering.steer_axis_local``)
+        self.steer_axis = np.array([-math.sin(0.4538), 0.0, math.cos(0.4538)])
+        self._ports = np.zeros((5, 13))  #: port rows (r, q wxyz, v, w), world
+        self._ports[:, 3] = 1.0
+        law = model.wob_law
+        #: the kernel's constants (contact points, law vectors, gains: strength-scaled)
+        self._consts = pack_constants(
+            model.pts_local, np.zeros(len(SEAT_FIELDS)), law_vector(model.params.grip),
+            law_vector(model.params.peg), [law.se_ct, law.se_cr, law.se_dt, law.se_dr],
+            np.zeros((4, len(model.dof_names))), [law.c6, law.cnl6, law.d6, law.dnl6],
+        )  # fmt: skip
+        #: the armature h D of this data's step and strength (``load_law``), and its key
+        self.armature = np.zeros(m.nv)
+        self.law_key: tuple | None = None
+        self.bind_views()
+        check_views(model, self)
+        set_strength(model, self, strength)
+        self.act.set_modes(model.defined_modes)
+        set_ports(self, PortKinematics.at_rest(model.params.ports))
+
+    # -- views ----------------------------------------------------------------------------
+    def bind_views(self) -> None:
+        """The views into ``pin_data``, ``fext``, the work array and the constants."""
+        d = self.pin_data
+        nj = len(d.oMi)
+        #: (njoints, 12): joint placement in the world, R column by column, then t
+        self._oM = buffer_view(d.oMi[0].rotation, d.oMi[1].rotation, nj, 12)
+        #: (njoints, 9): rotation relative to the parent joint, column by column
+        self._liR = buffer_view(d.liMi[0].rotation, d.liMi[1].rotation, nj, 9)
+        #: (njoints, 6): spatial velocity (linear, angular), joint frame
+        self._vJ = buffer_view(d.v[0].vector, d.v[1].vector, nj, 6)
+        #: (njoints, 6): external wrench (force, torque about the joint origin), joint frame
+        self._fJ = buffer_view(self.fext[0].vector, self.fext[1].vector, nj, 6)
+        w = self._work
+        self._anchors, self._anchors_new, self._react = w[0:6], w[6:12], w[12:42].reshape(5, 6)
+        ndof = self.act.mode.size
+        v = constant_views(self._consts, ndof, _wobblers(self._consts, ndof))
+        self._pts_local, self._seat_p, self._grip_p, self._peg_p = (
+            v["points"], v["seat"], v["grip"], v["peg"])
+        self._wob_exp, self._gains, self._wob_coef = v["wob_exp"], v["gains"], v["wob_coef"]
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        for k in _VIEWS:  # views into this instance's C++ buffers and arrays
+            state.pop(k, None)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.bind_views()
+
+    # -- accessors ------------------------------------------------------------------------
+    @property
+    def strength(self) -> float:
+        return self.act.strength
+
+    @property
+    def h_internal_max(self) -> float:
+        """s, the largest internal step: h_max, or the stable step if smaller."""
+        return self.h_max if self.h_stable is None else min(self.h_max, self.h_stable)
+
+    @property
+    def seat_anchor(self) -> tuple[float, float]:
+        """m, the seat friction bristle's anchor on the saddle plane (x, y, saddle frame)."""
+        return float(self._anchors[0]), float(self._anchors[1])
+
+    @seat_anchor.setter
+    def seat_anchor(self, xy: tuple[float, float]) -> None:
+        self._anchors[0:2] = xy
+
+    @property
+    def peg_anchor(self) -> np.ndarray:
+        """(2, 2) m, the feet's tangential anchors (x, y) in the peg frames (a view:
+        writes set them)."""
+        return self._anchors[2:].reshape(2, 2)
+
+    @peg_anchor.setter
+    def peg_anchor(self, xy: np.ndarray) -> None:
+        self._anchors[2:] = np.asarray(xy, float).reshape(4)
+
+    @property
+    def joint_torques(self) -> np.ndarray:
+        """(35,) N m, last actuator torques, ``rm.dof_names`` order."""
+        return self.act.tau
+
+    # -- FMU state ------------------------------------------------------------------------
+    def state(self) -> dict:
+        """Copies of every mutable quantity the next step reads (``STATE_ARRAYS``), and
+        the internal step: what an FMU state saves. ``set_state`` restores it exactly."""
+        act = self.act
+        src = {"integ": act.integ, "set_value": act.set_value, "q0": act.q0,
+               "torque_in": act.torque_in, "mode": act.mode, "anchors": self._anchors,
+               "ports": self._ports}
+        out = {k: np.array(src[k] if k in src else getattr(self, k)) for k in STATE_ARRAYS}
+        out.update(strength=act.strength, h_max=self.h_max, h_stable=self.h_stable,
+                   steer_torque=float(self.steer_torque),
+                   seat_penetration=float(self.seat_penetration))
+        return out
+
+
+def _wobblers(consts: np.ndarray, ndof: int) -> int:
+    """The number of wobbling masses of a ``pack_constants`` array with ndof DOFs."""
+    return (consts.size - C_GAINS - 4 * ndof) // 24
+
+
+def set_state(model: RiderModel, d: RiderData, state: dict) -> None:
+    """Restore what ``RiderData.state`` returned (arrays copied into this data)."""
+    act = d.act
+
+    def arr(k: str, dtype: type = float) -> np.ndarray:
+        return np.array(state[k], dtype=dtype)
+
+    d.q, d.v, d.a = arr("q"), arr("v"), arr("a")
+    set_strength(model, d, float(state["strength"]))
+    act.set_modes(arr("mode", np.int8))
+    act.integ, act.set_value, act.q0, act.torque_in = (arr(k) for k in (
+        "integ", "set_value", "q0", "torque_in"))
+    d.R_off[:] = arr("R_off")
+    d._anchors[:] = arr("anchors")
+    d._ports[:] = arr("ports")
+    d.disturbance = arr("disturbance")
+    d.port_W = arr("port_W")
+    d.port_F, d.port_T = d.port_W[:, :3], d.port_W[:, 3:]
+    d.steer_axis = arr("steer_axis")
+    d.steer_torque = float(state["steer_torque"])
+    d.seat_penetration = float(state["seat_penetration"])
+    d.h_max = float(state["h_max"])
+    d.h_stable = None if state["h_stable"] is None else float(state["h_stable"])
+    d.law_key = None
+
+
+def check_views(model: RiderModel, d: RiderData) -> None:
+    """The buffer views must read what Pinocchio's accessors return (layout check).
+    Leaves ``pin_data`` at a random state and ``fext`` at zero."""
+    m, pd = model.model, d.pin_data
+    rng = np.random.default_rng(0)
+    pin.forwardKinematics(m, pd, pin.randomConfiguration(m, -np.ones(m.nq), np.ones(m.nq)),
+                          rng.normal(size=m.nv))  # fmt: skip
+    for j in range(m.njoints):
+        ok = (
+            np.array_equal(d._oM[j, :9].reshape(3, 3).T, pd.oMi[j].rotation)
+            and np.array_equal(d._oM[j, 9:], pd.oMi[j].translation)
+            and np.array_equal(d._liR[j].reshape(3, 3).T, pd.liMi[j].rotation)
+            and np.array_equal(d._vJ[j], pd.v[j].vector)
+        )
+        d._fJ[j] = rng.normal(size=6)
+        if not ok or not np.array_equal(d._fJ[j], d.fext[j].vector):
+            raise RuntimeError("unexpected memory layout of Pinocchio's data or fext")
+    d._fJ[:] = 0.0
+
+
+# -- the step ---------------------------------------------------------------------------
+def set_strength(model: RiderModel, d: RiderData, strength: float) -> None:
+    """Muscle tension factor: joint impedances x strength (paper section 3.2); the
+    buttock tissue under the pelvis (seat C_z, D_z) x strength^tissue_exponent. Once the
+    internal step was set from the stability limit, it is set again."""
+    d.act.set_strength(strength)
+    seat = model.params.seat
+    k = float(strength) ** model.params.tissue_exponent
+    #: the seat law at this strength (``params.SeatSpec``)
+    d.seat = dataclasses.replace(seat, C_z=seat.C_z * k, D_z=seat.D_z * k)
+    d._seat_p[:] = law_vector(d.seat)
+    if d.h_stable is not None:
+        d.h_stable = stable_step(model, d)
+
+
+def stable_step(model: RiderModel, d: RiderData) -> float:
+    """s: ``stability.SAFETY`` times the smallest modal stability limit of the
+    semi-implicit Euler step at the data's configuration (``stability``)."""
+    from cosim.models.rider.body import RiderBody
+    from cosim.models.rider.stability import SAFETY, rider_limit
+
+    return SAFETY * rider_limit(RiderBody.of(model, d))
+
+
+def set_ports(d: RiderData, ports: PortKinematics) -> None:
+    """Port state for the next steps (world frame)."""
+    d._ports[:] = np.hstack((ports.r, ports.q, ports.v, ports.w))
+
+
+def set_velocity(model: RiderModel, d: RiderData, v_world: np.ndarray) -> None:
+    """Whole body translating at v_world (m/s, world frame), no relative motion."""
+    d.v = np.zeros(model.model.nv)
+    R = pin.Quaternion(d.q[3:7]).matrix()  # pelvis -> world
+    d.v[0:3] = R.T @ np.asarray(v_world, float)
+
+
+def load_law(model: RiderModel, d: RiderData, h: float) -> None:
+    """The actuator gains of the kernel and the armature h D on the joint and wobbler
+    DOFs (implicit linear damping) of this data, refreshed when h, the strength or a
+    mode changed, and loaded into the shared Pinocchio model when another data's is
+    there (module doc)."""
+    act = d.act
+    key = (h, act.strength, act.mode.tobytes())
+    if key != d.law_key:
+        d._gains[:] = (act.K, act.D, act.KI, act.p.torque_limit)
+        arm = np.zeros(model.model.nv)
+        arm[model.dof_v] = np.where(act.mode == TORQUE, 0.0, h * act.D)
+        law = model.wob_law
+        arm[model.wob_v] = h * np.hstack((law.k_d, law.kr_d))
+        d.armature[:] = arm
+        d.law_key = key
+        model.armature_of[0] = None
+    if model.armature_of[0] is not d.armature:
+        model.model.armature[:] = d.armature
+        model.armature_of[0] = d.armature
+
+
+def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) -> np.ndarray:
+    """Generalised acceleration at (q, v) with the current port state, the port
+    positions extrapolated by s_ext (s) at their velocities, for a step h (s).
+
+    Side results: ``_react`` (force and torque on the motorcycle at each port, world),
+    ``tau``, ``fext`` (the contact wrenches in the joint frames), ``act.tau``,
+    ``act.integ`` (advanced by h), ``seat_penetration`` and the anchors at the end of
+    the step (``_anchors_new``). One forwardKinematics, the two compiled kernels of
+    ``kernels``, one ABA."""
+    m, pd, q, v = model.model, d.pin_data, d.q, d.v
+    pin.forwardKinematics(m, pd, q, v)
+    load_law(model, d, h)
+    act = d.act
+    d.seat_penetration = evaluate(
+        d._oM, d._vJ, d._fJ, d._liR, q, v, d.tau, d._ports, s_ext, d.R_off, h,
+        model.layout, d._consts, d._work, act.mode, act.set_value, act.q0, act.torque_in,
+        act.bias, d.disturbance, act.integ, act.tau,
+    )  # fmt: skip
+    return pin.aba(m, pd, q, v, d.tau, d.fext)
+
+
+def advance(model: RiderModel, d: RiderData, a: np.ndarray, h: float) -> None:
+    """Semi-implicit Euler over h with acceleration a."""
+    d._anchors[:] = d._anchors_new
+    q_new = np.empty_like(d.q)
+    euler_advance(d.q, d.v, a, h, *model.joint_kinds, q_new)
+    d.q = q_new
+    d.a = a
+
+
+def steer_bias(model: RiderModel, d: RiderData) -> None:
+    """The arm torques of ``steer_torque`` at the step start into ``act.bias``."""
+    from cosim.models.rider.body import RiderBody
+    from cosim.models.rider.steering import arm_torques
+
+    w, x, y, z = d._ports[1, 3:7] / np.linalg.norm(d._ports[1, 3:7])
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    tau = arm_torques(RiderBody.of(model, d), d.steer_torque, R @ d.steer_axis)
+    d.act.bias[model.arm_all] = tau[model.arm_all]
+
+
+def step(model: RiderModel, d: RiderData, dt: float,
+         ports: PortKinematics | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Advance ``d`` by dt (s) with the ports moving as given at the step start
+    (positions extrapolated linearly over sub-steps; None: keep the last port state),
+    in n = ceil(dt / ``h_internal_max``) equal internal steps.
+
+    Returns (F, T) (5, 3) world: mean force and torque the rider applies to the
+    motorcycle at each port point over the step (also in ``port_F``, ``port_T``).
+    """
+    if ports is not None:
+        set_ports(d, ports)
+    if d.steer_torque:
+        steer_bias(model, d)
+    elif d.act.bias[model.arm_all].any():
+        d.act.bias[model.arm_all] = 0.0
+    n = max(1, math.ceil(dt / d.h_internal_max - 1e-9))
+    h = dt / n
+    advance(model, d, acceleration(model, d, h), h)
+    W = d._react.copy()
+    for i in range(1, n):  # mean reactions over the sub-steps (equal lengths)
+        advance(model, d, acceleration(model, d, h, i * h), h)
+        W += d._react
+    if n > 1:
+        W /= n
+    d.port_W = W  #: (5, 6): port_F and port_T side by side (the FMU's output rows)
+    d.port_F, d.port_T = W[:, :3], W[:, 3:]
+    return d.port_F, d.port_T
+
+
+# -- outputs ----------------------------------------------------------------------------
+def joint_errors(model: RiderModel, d: RiderData) -> np.ndarray:
+    """(35,) rad: reference - q for angles; for spherical joints -g with g the Gibbs
+    vector 2 tan(a/2) n of R_ref^T R (child frame; equals the rotation vector a n
+    within 1 % up to 0.35 rad and hardens beyond, a conservative law)."""
+    q = d.q
+    ref = d.act.reference()
+    e = np.empty(len(model.dof_names))
+    e[model.ang_dof] = ref[model.ang_dof] - q[model.ang_q]
+    R = rotvec_to_matrix(ref[model.sph_dof]).transpose(0, 2, 1) @ quat_xyzw_to_matrix(
+        q[model.sph_q])
+    e[model.sph_dof] = -gibbs_from_matrix(R)
+    return e
+
+
+def outputs(model: RiderModel, d: RiderData) -> dict[str, np.ndarray]:
+    """Pelvis and head kinematic accelerations (m/s^2, no gravity, segment frame axes;
+    pelvis frame origin = mid-hip, head at its CoM), body CoM (m, world)."""
+    m, pd = model.model, d.pin_data
+    pin.forwardKinematics(m, pd, d.q, d.v, d.a)
+    jp, jh, origin, head_com = model.out_frames
+    ap = pin.getFrameClassicalAcceleration(m, pd, jp, origin, pin.LOCAL).linear
+    ah = pin.getFrameClassicalAcceleration(m, pd, jh, head_com, pin.LOCAL).linear
+    # the CoM from the placements just computed (same as centerOfMass(m, d, q))
+    com = pin.centerOfMass(m, pd, pin.KinematicLevel.POSITION, False)
+    return {"pelvis_a": ap.copy(), "head_a": ah.copy(), "com": com.copy()}
