@@ -1,7 +1,8 @@
 """Rider body FMU: the 17-segment biomechanical rider of ``cosim.models.rider``.
 
 An :class:`cosim.fmuvars.FmuAdapter`: port kinematics and joint set values in,
-``RiderBody.step`` over the communication step, port forces and body outputs out. The
+``model.step(data, dt)`` of the rider's constant model and this instance's data
+(``cosim.models.rider.data``) over the communication step, port forces and body outputs out. The
 variables are those of docs/interfaces.md (rider section); parameters:
 
 * ``gender`` (string, ``male``/``female``), ``stature`` (m), ``mass`` (kg): de Leva 1996
@@ -10,7 +11,7 @@ variables are those of docs/interfaces.md (rider section); parameters:
   from the settled riding posture, so 0 holds the posture; false: absolute values
   (angles; rotation vector components for the spherical shoulders);
 * ``h_max`` (s): largest internal step (default 1 ms); the body also keeps within 0.8
-  of its stability limit (``RiderBody.h_stable``, docs/rider.md "Numerics");
+  of its stability limit (``RiderData.h_stable``, docs/rider.md "Numerics");
 * ``caster`` (rad, default 26 deg): the steering axis in the grip port frames, for the
   ``steer_torque`` input (N m about the steering axis, applied by the arms through the
   grips, ``cosim.models.rider.steering``);
@@ -43,9 +44,13 @@ import numpy as np
 from cosim.fmuvars import FmuAdapter, Group, Param, Signal
 from cosim.models.contract import ARM_DOFS, PORT_KINEMATICS, PORT_WRENCH, PORTS, port_variables
 from cosim.models.rider.body import PortKinematics
-from cosim.models.rider.body import RiderBody as RiderBodyModel
+from cosim.models.rider.body import RiderBody as RiderBodyPair
 from cosim.models.rider.comfort import neck_load, seat_pelvis_acceleration
+from cosim.models.rider.data import angles_from_q
+from cosim.models.rider.data import outputs as rider_outputs
+from cosim.models.rider.data import set_state as set_data_state
 from cosim.models.rider.init import initialise
+from cosim.models.rider.model import rider_model
 from cosim.models.rider.params import load_params, scale_joint_impedance
 from cosim.models.rider.steering import steer_axis_local
 
@@ -176,14 +181,16 @@ class RiderBody(FmuAdapter):
             params = replace(params, integral_time=p["integral_time"])
         params = replace(params, seat=replace(params.seat, C_z=float(p["seat_C_z"]),
                                               D_z=float(p["seat_D_z"])))
-        self._body = RiderBodyModel(p["gender"], p["stature"], p["mass"], p["strength"],
-                                    params=params, h_max=p["h_max"])
-        rm = self._body.rm
+        # the constant model and this instance's state (the motorcycle's split)
+        self._model = rm = rider_model(p["gender"], p["stature"], p["mass"], params)
+        self._data = rm.create_data(p["strength"], p["h_max"])
+        #: the pair for the functions that take a body (initialisation, comfort outputs)
+        self._body = RiderBodyPair.of(rm, self._data)
         self._arm = np.array([rm.dof_names.index(d) for d in ARM_DOFS])
         order = [rm.dof_names.index(d) for d in DOFS]
         self._dof_out = slice(None) if order == list(range(len(DOFS))) else np.array(order)
         self._placed = False
-        self._body.steer_axis = steer_axis_local(p["caster"])
+        self._data.steer_axis = steer_axis_local(p["caster"])
         self._comfort_at = self.output_index("seat_pelvis.a_x")
         a = self.output_index("anthropometry.female")
         self.y[a:a + 3] = (float(p["gender"] == "female"), p["stature"], p["mass"])
@@ -197,36 +204,36 @@ class RiderBody(FmuAdapter):
         body.set_velocity(ports.v[0])
         body.set_ports(ports)
         self._placed = True
-        self._posture = body.act.set_value[self._arm].copy()
+        self._posture = self._data.act.set_value[self._arm].copy()
         self._port_outputs()
 
     def step(self, current_time: float, step_size: float) -> None:
-        body = self._body
+        d = self._data
         u = self.u
         sv = u[N_PORT_IN : N_PORT_IN + N_SET]
-        body.act.set_value[self._arm] = self._posture + sv if self.p["set_relative"] else sv
-        body.disturbance = u[N_PORT_IN + N_SET : I_STEER_T]
-        body.steer_torque = u.item(I_STEER_T)
-        body.set_port_rows(u[:N_PORT_IN].reshape(len(PORTS), 13))
-        body.step(step_size)
+        d.act.set_value[self._arm] = self._posture + sv if self.p["set_relative"] else sv
+        d.disturbance = u[N_PORT_IN + N_SET : I_STEER_T]
+        d.steer_torque = u.item(I_STEER_T)
+        d._ports[:] = u[:N_PORT_IN].reshape(len(PORTS), 13)
+        self._model.step(d, step_size)
         self._port_outputs()
 
     def _port_outputs(self) -> None:
-        self.y[:N_PORT_OUT] = self._body.port_W.reshape(-1)
+        self.y[:N_PORT_OUT] = self._data.port_W.reshape(-1)
         self._stale |= self._step_mask  # the body outputs when first read
 
     def _body_outputs(self) -> None:
-        body = self._body
+        rm, d = self._model, self._data
         y = self.y
         n = N_PORT_OUT
-        o = body.outputs()
+        o = rider_outputs(rm, d)
         y[n : n + 3] = o["pelvis_a"]
         y[n + 3 : n + 6] = o["head_a"]
         y[n + 6 : n + 9] = o["com"]
-        y[n + 9] = body.seat_penetration
+        y[n + 9] = d.seat_penetration
         nd = len(DOFS)
-        y[n + 10 : n + 10 + nd] = body.joint_angles[self._dof_out]
-        y[n + 10 + nd : n + 10 + 2 * nd] = body.joint_torques[self._dof_out]
+        y[n + 10 : n + 10 + nd] = angles_from_q(rm, d.q)[self._dof_out]
+        y[n + 10 + nd : n + 10 + 2 * nd] = d.joint_torques[self._dof_out]
 
     def _comfort_outputs(self) -> None:
         n = self._comfort_at
@@ -234,19 +241,13 @@ class RiderBody(FmuAdapter):
         self.y[n + 6 : n + 12] = neck_load(self._body)
 
     def get_state(self) -> dict:
-        b = self._body
+        """The data's state (``RiderData.state``: every mutable quantity of the body)
+        and the settled arm posture the relative set values are offsets from."""
         if not self._placed:
             return {}
-        return {"q": b.q.copy(), "v": b.v.copy(), "a": b.a.copy(), "integ": b.act.integ.copy(),
-                "set": b.act.set_value.copy(), "seat_anchor": list(b.seat_anchor),
-                "peg_anchor": b.peg_anchor.copy(), "posture": self._posture.copy()}
+        return {**self._data.state(), "posture": self._posture.copy()}
 
     def set_state(self, state: dict) -> None:
-        b = self._body
-        b.q, b.v, b.a = (np.array(state[k], dtype=float) for k in ("q", "v", "a"))
-        b.act.integ = np.array(state["integ"], dtype=float)
-        b.act.set_value = np.array(state["set"], dtype=float)
-        b.seat_anchor = tuple(state["seat_anchor"])
-        b.peg_anchor = np.array(state["peg_anchor"], dtype=float)
+        set_data_state(self._model, self._data, state)
         self._posture = np.array(state["posture"], dtype=float)
         self._placed = True

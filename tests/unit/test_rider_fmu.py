@@ -101,6 +101,35 @@ def test_fmu_state_round_trip() -> None:
     assert inst.get_real(outs) == y1
 
 
+def test_fmu_state_restored_into_a_fresh_instance_steps_on_exactly() -> None:
+    """The FMU state is the rider data's whole state: deserialised into a second,
+    never initialised instance (no IK, no settling there), both step on bit for bit."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("rider_body", ROOT / "fmus" / "rider_body.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    vr = {v.name: v.value_reference for v in mod.RiderBody(
+        instance_name="v", resources="", visible=False).vars.values()}
+    first = mod.RiderBody(instance_name="a", resources="", visible=False)
+    first.set_real([vr["stature"], vr["mass"], vr["strength"]], [1.63, 62.0, 0.5])
+    first.enter_initialization_mode()
+    first.exit_initialization_mode()
+    outs = [v.value_reference for v in first.vars.values() if v.causality.name == "output"]
+    first.u[2] += 0.002  # saddle 2 mm up: a transient
+    first.u[mod.I_STEER_T] = 4.0  # the steer_torque input
+    for i in range(30):
+        first.do_step(i * 1e-2, 1e-2)
+    blob = mod.RiderBody._fmu_state_to_bytes(first._get_fmu_state())
+    second = mod.RiderBody(instance_name="b", resources="", visible=False)
+    second._set_fmu_state(mod.RiderBody._fmu_state_from_bytes(blob))
+    assert second._data is not first._data and second._model is not first._model
+    for i in range(30, 60):
+        first.do_step(i * 1e-2, 1e-2)
+        second.do_step(i * 1e-2, 1e-2)
+        assert second.get_real(outs) == first.get_real(outs)
+
+
 def test_fast_input_paths_equal_pythonfmus_generic_path(fmu: Path) -> None:
     """Inputs written through the adapter's run (struct) and index paths read back
     through pythonfmu's generic per-variable getters."""
