@@ -16,40 +16,155 @@ simulated seconds (best of three each), and reports:
 
 A two-step run first pays the one-time costs (imports, unpacking the FMUs).
 
-Run: ``.venv/bin/python benchmarks/bench_ride.py [CONFIG] [--stop T]``.
+``--grid``: every rider of the grid of issue 10 (female 1.52 m 50 kg, 1.63 m 62 kg,
+1.75 m 80 kg; male 1.65 m 60 kg, 1.78 m 78 kg, 1.90 m 100 kg; strength 0.5, 1, 2; set
+through the config's ``vars``), ``--repeat`` rounds over the grid (a round runs every
+rider once for T, so the riders' runs interleave), one line per rider: the medians over
+the rounds of the stepping loop's real-time factor (CPU seconds of this process from
+the first to the last step, read by an observer, and wall, the master's own loop
+timing), and of the set-up (loading the config, instantiation and initialisation: CPU
+seconds, and wall, run.json's ``setup_time_s``); ``--fresh`` adds the set-up of
+``cosim run`` in a new process (imports and loading the compiled kernels included).
+``--rider "female 1.52 50 0.5"`` runs one rider (repeatable).
+
+Run: ``.venv/bin/python benchmarks/bench_ride.py [CONFIG] [--stop T] [--grid]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import logging
+import os
+import statistics
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import cosim
+from cosim.api import load, simulate
 from cosim.build import REPO_ROOT
 from cosim.config import load_config
+from cosim.observers import Observer
+
+#: the rider grid of issue 10: (gender, stature m, mass kg) x strength
+GRID = [(g, s, m, k) for g, s, m in (("female", 1.52, 50.0), ("female", 1.63, 62.0),
+                                     ("female", 1.75, 80.0), ("male", 1.65, 60.0),
+                                     ("male", 1.78, 78.0), ("male", 1.90, 100.0))
+        for k in (0.5, 1.0, 2.0)]
 
 
-def timed_run(config: Path, stop: float, out: Path) -> tuple[float, float, dict]:
+def rider_sets(rider: tuple[str, float, float, float]) -> list[str]:
+    """The ``--set`` values of a rider (the ride configs' ``vars``)."""
+    g, s, m, k = rider
+    return [f"gender={g}", f"stature={s:g}", f"mass={m:g}", f"strength={k:g}"]
+
+
+def timed_run(config: Path, stop: float, out: Path,
+              sets: list[str] | None = None) -> tuple[float, float, dict]:
     """(CPU s, wall s, run.json) of one run of ``config`` for ``stop`` s."""
     cpu0, wall0 = time.process_time(), time.perf_counter()
-    result = cosim.run(config, out=out, stop=stop, progress=False)
+    result = cosim.run(config, out=out, stop=stop, progress=False, sets=sets)
     cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
     if result.metadata["status"] != "ok":
         raise SystemExit(f"{config}: run failed: {result.metadata.get('reason')}")
     return cpu, wall, result.metadata
 
 
+class CpuClock(Observer):
+    """CPU seconds of this process (every FMU runs in it) at the start of the stepping
+    loop and after its last step."""
+
+    def __init__(self) -> None:
+        self.started_cpu = self.last_cpu = 0.0
+
+    def started(self, time: float) -> None:
+        self.started_cpu = self.last_cpu = _cpu()
+
+    def stepped(self, steps: int, time: float) -> None:
+        self.last_cpu = _cpu()
+
+
+def _cpu() -> float:
+    return time.process_time()
+
+
+def clocked_run(config: Path, stop: float, out: Path, sets: list[str]) -> dict[str, float]:
+    """One run: the stepping loop's CPU and wall seconds, the set-up's CPU and wall
+    seconds (load and check the config, instantiate, initialise)."""
+    clock = CpuClock()
+    cpu0 = _cpu()
+    result = simulate(load(config, sets, stop), out, observers=[clock])
+    meta = result.metadata
+    if meta["status"] != "ok":
+        raise SystemExit(f"{config} {sets}: run failed: {meta.get('reason')}")
+    return {"loop_cpu": clock.last_cpu - clock.started_cpu,
+            "loop_wall": meta["step_loop_time_s"], "setup_wall": meta["setup_time_s"],
+            "setup_cpu": clock.started_cpu - cpu0}
+
+
+def fresh_setup(config: Path, sets: list[str], out: Path) -> float:
+    """Set-up wall seconds (run.json's ``setup_time_s``) of ``cosim run`` in a new
+    process for two communication steps: what a user waits for before the first step
+    (imports, loading the compiled kernels, instantiation and initialisation)."""
+    cmd = [sys.executable, "-m", "cosim.cli", "run", str(config), "--stop", "0.02",
+           "--out", str(out)] + [a for kv in sets for a in ("--set", kv)]
+    subprocess.run(cmd, check=True, capture_output=True)
+    return json.loads((out / "run.json").read_text())["setup_time_s"]
+
+
+def grid(config: Path, riders: list[tuple], stop: float, rounds: int, fresh: bool) -> None:
+    """The ``--grid`` table (module doc)."""
+    rows: dict[tuple, list[dict[str, float]]] = {r: [] for r in riders}
+    with tempfile.TemporaryDirectory() as tmp:
+        timed_run(config, 0.02, Path(tmp) / "warm", rider_sets(riders[0]))
+        for _ in range(rounds):
+            for r in riders:
+                sets = rider_sets(r)
+                row = clocked_run(config, stop, Path(tmp) / "run", sets)
+                if fresh:
+                    row["fresh_setup"] = fresh_setup(config, sets, Path(tmp) / "fresh")
+                rows[r].append(row)
+    print(f"{config.name}: riders of the grid, {stop:g} s runs, medians of {rounds} "
+          f"interleaved rounds; load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+    print(f"  {'rider':<26} {'loop CPU':>9} {'loop wall':>10} {'set-up CPU':>11} "
+          f"{'set-up wall':>12}" + (f" {'new process':>12}" if fresh else ""))
+    med: dict[tuple, dict[str, float]] = {}
+    for r, vals in rows.items():
+        med[r] = m = {k: statistics.median(v[k] for v in vals) for k in vals[0]}
+        name = f"{r[0]} {r[1]:.2f} m {r[2]:.0f} kg x{r[3]:g}"
+        print(f"  {name:<26} {stop / m['loop_cpu']:8.1f}x {stop / m['loop_wall']:9.1f}x "
+              f"{m['setup_cpu']:9.2f} s {m['setup_wall']:10.2f} s"
+              + (f" {m['fresh_setup']:10.2f} s" if fresh else ""))
+    worst = min(stop / m["loop_cpu"] for m in med.values())
+    key = "fresh_setup" if fresh else "setup_wall"
+    longest = max(m[key] for m in med.values())
+    print(f"  slowest rider: {worst:.1f}x real time (loop CPU; goal >= 20x); longest set-up "
+          f"{longest:.2f} s wall ({'new process' if fresh else 'in process'}; goal <= 1.5 s)")
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("config", nargs="?", default=str(REPO_ROOT / "configs" / "circuit.yaml"))
     ap.add_argument("--stop", type=float, default=20.0, help="simulated time T (s)")
-    ap.add_argument("--repeat", type=int, default=3, help="best of this many runs each")
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="best of this many runs each (--grid: rounds, medians)")
+    ap.add_argument("--grid", action="store_true", help="every rider of the grid")
+    ap.add_argument("--fresh", action="store_true",
+                    help="--grid: also each rider's set-up in a new cosim run process")
+    ap.add_argument("--rider", action="append", default=[],
+                    help='one rider, "GENDER STATURE MASS STRENGTH" (repeatable)')
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.ERROR)
     config = Path(args.config)
+    if args.grid or args.rider:
+        riders = [(g, float(s), float(m), float(k)) for g, s, m, k in
+                  (r.split() for r in args.rider)] or GRID
+        grid(config, riders, args.stop, args.repeat, args.fresh)
+        return
     cfg = load_config(config)
     step = cfg.master.step
     multiples = {name: spec.step_multiple for name, spec in cfg.fmus.items()}
