@@ -40,6 +40,7 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
+import pinocchio as pin
 
 from cosim.fmuvars import FmuAdapter, Group, Param, Signal
 from cosim.models.contract import ARM_DOFS, PORT_KINEMATICS, PORT_WRENCH, PORTS, port_variables
@@ -54,7 +55,7 @@ from cosim.models.rider.model import rider_model
 from cosim.models.rider.params import load_params, scale_joint_impedance
 from cosim.models.rider.steering import steer_axis_local
 
-REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin", "numba"]
+REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin", "numba", "threadpoolctl"]
 
 
 def _dof_names() -> tuple[str, ...]:
@@ -190,6 +191,7 @@ class RiderBody(FmuAdapter):
         order = [rm.dof_names.index(d) for d in DOFS]
         self._dof_out = slice(None) if order == list(range(len(DOFS))) else np.array(order)
         self._placed = False
+        self._kinematics_at: np.ndarray | None = None
         self._data.steer_axis = steer_axis_local(p["caster"])
         self._comfort_at = self.output_index("seat_pelvis.a_x")
         a = self.output_index("anthropometry.female")
@@ -216,7 +218,16 @@ class RiderBody(FmuAdapter):
         d.steer_torque = u.item(I_STEER_T)
         d._ports[:] = u[:N_PORT_IN].reshape(len(PORTS), 13)
         self._model.step(d, step_size)
+        self._kinematics_at = None  # the output groups' forward kinematics: not yet
         self._port_outputs()
+
+    def _second_order_kinematics(self) -> None:
+        """Pinocchio's second-order forward kinematics of (q, v, a), once per step for
+        both lazy output groups (body and comfort outputs)."""
+        d = self._data
+        if self._kinematics_at is not d.q:  # q is replaced at every step
+            pin.forwardKinematics(self._model.model, d.pin_data, d.q, d.v, d.a)
+            self._kinematics_at = d.q
 
     def _port_outputs(self) -> None:
         self.y[:N_PORT_OUT] = self._data.port_W.reshape(-1)
@@ -226,7 +237,8 @@ class RiderBody(FmuAdapter):
         rm, d = self._model, self._data
         y = self.y
         n = N_PORT_OUT
-        o = rider_outputs(rm, d)
+        self._second_order_kinematics()
+        o = rider_outputs(rm, d, kinematics_current=True)
         y[n : n + 3] = o["pelvis_a"]
         y[n + 3 : n + 6] = o["head_a"]
         y[n + 6 : n + 9] = o["com"]
@@ -237,7 +249,8 @@ class RiderBody(FmuAdapter):
 
     def _comfort_outputs(self) -> None:
         n = self._comfort_at
-        self.y[n : n + 6] = seat_pelvis_acceleration(self._body)
+        self._second_order_kinematics()
+        self.y[n : n + 6] = seat_pelvis_acceleration(self._body, kinematics_current=True)
         self.y[n + 6 : n + 12] = neck_load(self._body)
 
     def get_state(self) -> dict:
@@ -249,5 +262,6 @@ class RiderBody(FmuAdapter):
 
     def set_state(self, state: dict) -> None:
         set_data_state(self._model, self._data, state)
+        self._kinematics_at = None
         self._posture = np.array(state["posture"], dtype=float)
         self._placed = True

@@ -37,7 +37,8 @@ from cosim.models.control.joint_map import SteerJointMap
 from cosim.models.control.pid import PIDGains
 from cosim.models.control.rider import RiderControl, RiderControlParams
 
-REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin", "numba"]  # pin: the rider-arm IK of the ride
+# pin: the rider-arm IK of the ride
+REQUIREMENTS = ["numpy", "scipy", "pyyaml", "pin", "numba", "threadpoolctl"]
 
 DEFAULT_IK = "cosim.models.control.arm_ik:default_arm_ik"
 

@@ -243,3 +243,28 @@ def test_packed_arrays_are_rebound_in_a_copy(riding) -> None:
     assert c._seat_p[1] == pytest.approx(k * seat_cz) and body._seat_p[1] == seat_cz
     c.peg_anchor = [[0.01, 0.02], [0.03, 0.04]]
     assert c._work[2:6].tolist() == [0.01, 0.02, 0.03, 0.04]
+
+
+def test_steer_kernel_equals_the_point_jacobian_statics(riding) -> None:
+    """The compiled steering bias (``kernels.steer_arm_torques`` on Pinocchio's joint
+    Jacobians, world convention) against ``steering.arm_torques`` (Pinocchio's point
+    Jacobians, numpy) at turned grips and a disturbed configuration: the same arm
+    torques to rounding, zero on every other DOF."""
+    from cosim.models.rider import data as rd
+    from cosim.models.rider.steering import arm_torques
+
+    body = copy.deepcopy(riding[0])
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        body.q = pin.integrate(body.model, body.q, 0.05 * rng.normal(size=body.model.nv))
+        turn = pin.Quaternion(pin.exp3(rng.normal(scale=0.3, size=3)))
+        body._ports[1, 3:7] = [turn.w, turn.x, turn.y, turn.z]
+        body.steer_torque = 7.5
+        axis = turn.matrix() @ body.steer_axis
+        ref = arm_torques(body, 7.5, axis)
+        body.act.bias[:] = 0.0
+        rd.steer_bias(body.rm, body.rider_data)
+        arm = body.rm.arm_all
+        assert np.abs(ref[arm]).max() > 1.0
+        np.testing.assert_allclose(body.act.bias[arm], ref[arm], rtol=0, atol=1e-14 * 10)
+        assert not np.delete(body.act.bias, arm).any()

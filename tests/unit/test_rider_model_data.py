@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from cosim.models.mbs.blas import one_thread
 from cosim.models.rider import linear
 from cosim.models.rider.body import PortKinematics, RiderBody
 from cosim.models.rider.init import initialise, place_in_posture
@@ -101,7 +102,8 @@ def test_linearisation_about_the_seated_equilibrium(seated) -> None:
     assert np.abs(a0).max() < 1e-5
     np.testing.assert_array_equal(A[:nv, :nv], 0.0)
     np.testing.assert_allclose(A[:nv, nv:], np.eye(nv), atol=1e-9)
-    assert np.linalg.eigvals(A).real.max() < 0.0
+    with one_thread():
+        assert np.linalg.eigvals(A).real.max() < 0.0
 
 
 def test_linearised_seat_bounce_against_independent_answers(seated) -> None:

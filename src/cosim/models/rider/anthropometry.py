@@ -35,7 +35,8 @@ from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
-import yaml
+
+from cosim.models.rider.params import load_yaml
 
 logger = logging.getLogger(__name__)
 
@@ -161,9 +162,9 @@ def load_de_leva() -> dict[tuple[str, str], DeLevaRow]:
 
 
 def load_geometry() -> dict:
-    """The assumptions of ``params/anthropometry.yaml``."""
-    path = resources.files("cosim.models.rider").joinpath("params/anthropometry.yaml")
-    return yaml.safe_load(path.read_text())
+    """The assumptions of ``params/anthropometry.yaml`` (``params.load_yaml``: parsed
+    once per process)."""
+    return load_yaml("anthropometry.yaml")
 
 
 def _split_head_neck(

@@ -155,3 +155,22 @@ class RiderBody:
     def outputs(self) -> dict[str, np.ndarray]:
         """``data.outputs``: pelvis and head accelerations, body CoM."""
         return rd.outputs(self.rm, self.rider_data)
+
+
+def _data_property(name: str) -> property:
+    def get(self: RiderBody):
+        return getattr(self.rider_data, name)
+
+    def put(self: RiderBody, value) -> None:
+        setattr(self.rider_data, name, value)
+
+    return property(get, put, doc=f"the data's ``{name}``")
+
+
+# the state read most (at every step by the output and steering functions): a property
+# each, rather than the generic fallback of ``__getattr__``
+for _name in ("q", "v", "a", "tau", "fext", "act", "_ports", "seat", "h_stable", "h_max",
+              "R_off", "disturbance", "steer_torque", "steer_axis", "port_F", "port_T",
+              "port_W", "seat_penetration"):
+    setattr(RiderBody, _name, _data_property(_name))
+del _name

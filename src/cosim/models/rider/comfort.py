@@ -34,11 +34,14 @@ def saddle_rotation(body) -> np.ndarray:
     return pin.Quaternion(w, x, y, z).matrix()
 
 
-def seat_pelvis_acceleration(body) -> np.ndarray:
+def seat_pelvis_acceleration(body, kinematics_current: bool = False) -> np.ndarray:
     """(6,) [a_x, a_y, a_z (m/s^2), a_rx, a_ry, a_rz (rad/s^2)] of the pelvis at the seat
-    contact, saddle frame axes (ISO 2631-1 basicentric: x forward, y left, z up)."""
+    contact, saddle frame axes (ISO 2631-1 basicentric: x forward, y left, z up).
+    ``kinematics_current``: the Pinocchio data already holds the second-order forward
+    kinematics of (q, v, a) (e.g. for the body outputs of the same step)."""
     m, d = body.model, body.data
-    pin.forwardKinematics(m, d, body.q, body.v, body.a)
+    if not kinematics_current:
+        pin.forwardKinematics(m, d, body.q, body.v, body.a)
     jp = body.rm.seg_joint["pelvis"]
     R_s = saddle_rotation(body)
     oM = d.oMi[jp]

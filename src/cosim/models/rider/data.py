@@ -42,6 +42,7 @@ import numpy as np
 import pinocchio as pin
 
 from cosim.models.mbs.batched import buffer_view, quat_xyzw_to_matrix, rotvec_to_matrix
+from cosim.models.mbs.blas import one_thread
 from cosim.models.rider.actuators import TORQUE, JointActuators
 from cosim.models.rider.contacts import SEAT_FIELDS, gibbs_from_matrix, law_vector
 from cosim.models.rider.kernels import (
@@ -51,6 +52,7 @@ from cosim.models.rider.kernels import (
     evaluate,
     joint_angles,
     pack_constants,
+    steer_arm_torques,
 )
 
 if TYPE_CHECKING:
@@ -101,7 +103,7 @@ def q_with_angles(rm: RiderModel, q: np.ndarray, angles: np.ndarray) -> np.ndarr
 
 #: views into the Pinocchio data and fext, the work array and the constants (rebound
 #: after a copy: ``RiderData.__setstate__``)
-_VIEWS = ("_oM", "_liR", "_vJ", "_fJ", "_anchors", "_anchors_new", "_react", "_pts_local",
+_VIEWS = ("_oM", "_liR", "_vJ", "_fJ", "_J", "_anchors", "_anchors_new", "_react", "_pts_local",
           "_seat_p", "_grip_p", "_peg_p", "_wob_exp", "_gains", "_wob_coef")
 
 #: the arrays and values of the FMU state (``state``, ``set_state``): every mutable
@@ -176,6 +178,8 @@ class RiderData:
         self._vJ = buffer_view(d.v[0].vector, d.v[1].vector, nj, 6)
         #: (njoints, 6): external wrench (force, torque about the joint origin), joint frame
         self._fJ = buffer_view(self.fext[0].vector, self.fext[1].vector, nj, 6)
+        #: (6, nv): the joint Jacobians of ``computeJointJacobians`` (world convention)
+        self._J = d.J
         w = self._work
         self._anchors, self._anchors_new, self._react = w[0:6], w[6:12], w[12:42].reshape(5, 6)
         ndof = self.act.mode.size
@@ -315,7 +319,8 @@ def stable_step(model: RiderModel, d: RiderData) -> float:
     from cosim.models.rider.body import RiderBody
     from cosim.models.rider.stability import SAFETY, rider_limit
 
-    return SAFETY * rider_limit(RiderBody.of(model, d))
+    with one_thread():
+        return SAFETY * rider_limit(RiderBody.of(model, d))
 
 
 def set_ports(d: RiderData, ports: PortKinematics) -> None:
@@ -382,16 +387,14 @@ def advance(model: RiderModel, d: RiderData, a: np.ndarray, h: float) -> None:
 
 
 def steer_bias(model: RiderModel, d: RiderData) -> None:
-    """The arm torques of ``steer_torque`` at the step start into ``act.bias``."""
-    from cosim.models.rider.body import RiderBody
-    from cosim.models.rider.steering import arm_torques
-
-    w, x, y, z = d._ports[1, 3:7] / np.linalg.norm(d._ports[1, 3:7])
-    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    tau = arm_torques(RiderBody.of(model, d), d.steer_torque, R @ d.steer_axis)
-    d.act.bias[model.arm_all] = tau[model.arm_all]
+    """The arm torques of ``steer_torque`` at the step start into ``act.bias``: the
+    compiled ``kernels.steer_arm_torques`` on Pinocchio's joint Jacobians of the
+    configuration (``steering.arm_torques`` is the same law on Pinocchio's point
+    Jacobians; the test compares the two)."""
+    pin.computeJointJacobians(model.model, d.pin_data, d.q)
+    steer_arm_torques(d._J, d._oM, model.hand_joints, model.hand_point, d._ports[1, 3:7],
+                      d.steer_axis, float(d.steer_torque), model.arm_table, model.arm_cols,
+                      d.act.bias)
 
 
 def step(model: RiderModel, d: RiderData, dt: float,
@@ -438,11 +441,15 @@ def joint_errors(model: RiderModel, d: RiderData) -> np.ndarray:
     return e
 
 
-def outputs(model: RiderModel, d: RiderData) -> dict[str, np.ndarray]:
+def outputs(model: RiderModel, d: RiderData,
+            kinematics_current: bool = False) -> dict[str, np.ndarray]:
     """Pelvis and head kinematic accelerations (m/s^2, no gravity, segment frame axes;
-    pelvis frame origin = mid-hip, head at its CoM), body CoM (m, world)."""
+    pelvis frame origin = mid-hip, head at its CoM), body CoM (m, world).
+    ``kinematics_current``: ``pin_data`` already holds the second-order forward
+    kinematics of (q, v, a)."""
     m, pd = model.model, d.pin_data
-    pin.forwardKinematics(m, pd, d.q, d.v, d.a)
+    if not kinematics_current:
+        pin.forwardKinematics(m, pd, d.q, d.v, d.a)
     jp, jh, origin, head_com = model.out_frames
     ap = pin.getFrameClassicalAcceleration(m, pd, jp, origin, pin.LOCAL).linear
     ah = pin.getFrameClassicalAcceleration(m, pd, jh, head_com, pin.LOCAL).linear

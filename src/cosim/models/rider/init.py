@@ -28,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from cosim.models.mbs.batched import quat_wxyz_to_matrix
+from cosim.models.mbs.blas import one_thread
 from cosim.models.rider.actuators import DEFINED, PASSIVE
 from cosim.models.rider.body import PortKinematics, RiderBody, angles_from_q, q_with_angles
 
@@ -249,7 +250,13 @@ def initialise(body: RiderBody, ports: PortKinematics, strength_ref: float = 1.0
     """Place the rider on the ports (IK), settle it with extra damping at strength
     ``strength_ref``, solve its static equilibrium, then hold that posture at the body's
     strength (``hold_posture``) and solve again (module doc); also sets the internal
-    step (``RiderBody.stable_step``). Returns the residual max |r| (N, N m)."""
+    step (``RiderBody.stable_step``). Returns the residual max |r| (N, N m). The dense
+    linear algebra runs on one thread (``mbs.blas``)."""
+    with one_thread():
+        return _initialise(body, ports, strength_ref)
+
+
+def _initialise(body: RiderBody, ports: PortKinematics, strength_ref: float) -> float:
     strength = body.strength
     place_in_posture(body, ports)
     act = body.act

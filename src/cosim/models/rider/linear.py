@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from cosim.models.mbs.blas import one_thread
 from cosim.models.rider import data as rd
 from cosim.models.rider.data import RiderData
 from cosim.models.rider.model import RiderModel
@@ -77,7 +78,8 @@ class Modes:
 def modes(A: np.ndarray) -> Modes:
     """The oscillatory modes of the state matrix ``A`` (module doc)."""
     nv = A.shape[0] // 2
-    lam, vec = np.linalg.eig(A)
+    with one_thread():
+        lam, vec = np.linalg.eig(A)
     keep = lam.imag > 1e-6
     lam, vec = lam[keep], vec[:, keep]
     order = np.argsort(np.abs(lam))

@@ -2,17 +2,28 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 from dataclasses import dataclass, field, replace
 from importlib import resources
 
 import yaml
 
+#: libyaml's safe loader where PyYAML has it (the same documents, ~10x faster to parse)
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+@functools.cache
+def _parsed(name: str) -> dict:
+    text = resources.files("cosim.models.rider").joinpath(f"params/{name}").read_text()
+    return yaml.load(text, Loader=SAFE_LOADER)  # noqa: S506 - a safe loader
+
 
 def load_yaml(name: str) -> dict:
-    """One of the packaged parameter files, e.g. ``load_yaml("joints.yaml")``."""
-    return yaml.safe_load(
-        resources.files("cosim.models.rider").joinpath(f"params/{name}").read_text()
-    )
+    """One of the packaged parameter files, e.g. ``load_yaml("joints.yaml")`` (parsed
+    once per process: the rider FMU and the controller's arm map both read them; a
+    copy each call)."""
+    return copy.deepcopy(_parsed(name))
 
 
 @dataclass(frozen=True)

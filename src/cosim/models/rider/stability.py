@@ -30,6 +30,8 @@ import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
+from cosim.models.mbs.blas import one_thread
+
 #: fraction of the modal stability limit used as the internal step: the modal estimate
 #: neglects the damping's coupling of the modes and the laws' nonlinearity (hardening
 #: wobbling masses, one-sided seat and pegs); measured on the rider grid the exact
@@ -147,10 +149,11 @@ def exact_limit(body, lo: float = 1e-4, hi: float = 0.05, rtol: float = 1e-3) ->
     spectral radius <= 1 (bisection; the reference for ``rider_limit``, slow)."""
     M, K, Ce, Ci = linearised_laws(body)
     # rigid-body and gravity-free modes give eigenvalues 1: test against 1 + tolerance
-    while hi / lo > 1.0 + rtol:
-        mid = math.sqrt(lo * hi)
-        if spectral_radius(amplification(M, K, Ce, Ci, mid)) <= 1.0 + 1e-9:
-            lo = mid
-        else:
-            hi = mid
+    with one_thread():
+        while hi / lo > 1.0 + rtol:
+            mid = math.sqrt(lo * hi)
+            if spectral_radius(amplification(M, K, Ce, Ci, mid)) <= 1.0 + 1e-9:
+                lo = mid
+            else:
+                hi = mid
     return lo

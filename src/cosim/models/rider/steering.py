@@ -34,11 +34,16 @@ def couple_forces(torque: float, axis: np.ndarray, r_left: np.ndarray, r_right: 
                   ) -> np.ndarray:  # fmt: skip
     """(3,) N, the force on the left grip (-that on the right) of the couple with
     moment ``torque`` (N m) about ``axis`` (unit, world); grip points r (m, world)."""
-    d = np.asarray(r_left, float) - np.asarray(r_right, float)
+    d = r_left - r_right if isinstance(r_left, np.ndarray) else (
+        np.asarray(r_left, float) - np.asarray(r_right, float))
     d_perp2 = float(d @ d - (axis @ d) ** 2)
     if d_perp2 <= 1e-12:
         return np.zeros(3)
-    return (torque / d_perp2) * np.cross(axis, d)
+    # axis x d in floats: the products and differences of np.cross (the same bits),
+    # without its array overhead (it is called at every step of the ride)
+    (a0, a1, a2), (d0, d1, d2) = axis.tolist(), d.tolist()
+    c = np.array([a1 * d2 - a2 * d1, a2 * d0 - a0 * d2, a0 * d1 - a1 * d0])
+    return (torque / d_perp2) * c
 
 
 def arm_torques(body, torque: float, axis: np.ndarray) -> np.ndarray:
@@ -53,10 +58,12 @@ def arm_torques(body, torque: float, axis: np.ndarray) -> np.ndarray:
     for k, side in enumerate(("left", "right")):
         j = rm.seg_joint[f"hand_{side}"]
         J = pin.getJointJacobian(m, d, j, pin.LOCAL_WORLD_ALIGNED)
-        r = d.oMi[j].rotation @ rm.hand_point[k]
-        S = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+        M = d.oMi[j]
+        r = M.rotation @ rm.hand_point[k]
+        r0, r1, r2 = r.tolist()
+        S = np.array([[0.0, -r2, r1], [r2, 0.0, -r0], [-r1, r0, 0.0]])
         jacs.append(J[:3] - S @ J[3:])
-        pts.append(d.oMi[j].translation + r)
+        pts.append(M.translation + r)
     F = couple_forces(torque, axis, pts[0], pts[1])
     g = jacs[0].T @ F - jacs[1].T @ F
     for side in ("left", "right"):
