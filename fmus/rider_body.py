@@ -40,15 +40,13 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-import pinocchio as pin
 
 from cosim.fmuvars import FmuAdapter, Group, Param, Signal
 from cosim.models.contract import ARM_DOFS, PORT_KINEMATICS, PORT_WRENCH, PORTS, port_variables
 from cosim.models.rider.body import PortKinematics
 from cosim.models.rider.body import RiderBody as RiderBodyPair
-from cosim.models.rider.comfort import neck_load, seat_pelvis_acceleration
-from cosim.models.rider.data import angles_from_q
-from cosim.models.rider.data import outputs as rider_outputs
+from cosim.models.rider.comfort import neck_load
+from cosim.models.rider.data import angles_from_q, output_values
 from cosim.models.rider.data import set_state as set_data_state
 from cosim.models.rider.init import initialise
 from cosim.models.rider.model import rider_model
@@ -192,6 +190,7 @@ class RiderBody(FmuAdapter):
         self._dof_out = slice(None) if order == list(range(len(DOFS))) else np.array(order)
         self._placed = False
         self._kinematics_at: np.ndarray | None = None
+        self._values = np.zeros(15)  #: ``_output_values``
         self._data.steer_axis = steer_axis_local(p["caster"])
         self._comfort_at = self.output_index("seat_pelvis.a_x")
         a = self.output_index("anthropometry.female")
@@ -221,13 +220,14 @@ class RiderBody(FmuAdapter):
         self._kinematics_at = None  # the output groups' forward kinematics: not yet
         self._port_outputs()
 
-    def _second_order_kinematics(self) -> None:
-        """Pinocchio's second-order forward kinematics of (q, v, a), once per step for
-        both lazy output groups (body and comfort outputs)."""
+    def _output_values(self) -> np.ndarray:
+        """(15,) the accelerations and CoM of both lazy output groups (body and comfort
+        outputs; ``data.output_values``), evaluated once per step."""
         d = self._data
         if self._kinematics_at is not d.q:  # q is replaced at every step
-            pin.forwardKinematics(self._model.model, d.pin_data, d.q, d.v, d.a)
+            output_values(self._model, d, self._values)
             self._kinematics_at = d.q
+        return self._values
 
     def _port_outputs(self) -> None:
         self.y[:N_PORT_OUT] = self._data.port_W.reshape(-1)
@@ -237,11 +237,7 @@ class RiderBody(FmuAdapter):
         rm, d = self._model, self._data
         y = self.y
         n = N_PORT_OUT
-        self._second_order_kinematics()
-        o = rider_outputs(rm, d, kinematics_current=True)
-        y[n : n + 3] = o["pelvis_a"]
-        y[n + 3 : n + 6] = o["head_a"]
-        y[n + 6 : n + 9] = o["com"]
+        y[n : n + 9] = self._output_values()[:9]  # pelvis_a, head_a, com
         y[n + 9] = d.seat_penetration
         nd = len(DOFS)
         y[n + 10 : n + 10 + nd] = angles_from_q(rm, d.q)[self._dof_out]
@@ -249,8 +245,7 @@ class RiderBody(FmuAdapter):
 
     def _comfort_outputs(self) -> None:
         n = self._comfort_at
-        self._second_order_kinematics()
-        self.y[n : n + 6] = seat_pelvis_acceleration(self._body, kinematics_current=True)
+        self.y[n : n + 6] = self._output_values()[9:]  # the pelvis at the seat contact
         self.y[n + 6 : n + 12] = neck_load(self._body)
 
     def get_state(self) -> dict:

@@ -124,7 +124,10 @@ def test_adapter_rows_and_seat_parameters() -> None:
     names = [f"seat_pelvis.a_{a}" for a in ("x", "y", "z", "rx", "ry", "rz")]
     names += [f"neck.{c}_{a}" for c in "FT" for a in "xyz"]
     y = np.array(inst.get_real([vr[n] for n in names]))
-    np.testing.assert_allclose(y[:6], seat_pelvis_acceleration(inst._body), rtol=1e-12)
+    # the adapter's compiled kernel (kernels.body_outputs) against the Pinocchio frame
+    # accelerations: equal to rounding of the largest component
+    ref = seat_pelvis_acceleration(inst._body)
+    np.testing.assert_allclose(y[:6], ref, rtol=0, atol=1e-13 * np.abs(ref).max())
     np.testing.assert_allclose(y[6:], neck_load(inst._body), rtol=1e-12)
     segs = inst._body.rm.anthro.segments
     assert np.linalg.norm(y[6:9]) == pytest.approx((segs["neck"].mass + segs["head"].mass) * G,

@@ -47,6 +47,7 @@ from cosim.models.rider.actuators import TORQUE, JointActuators
 from cosim.models.rider.contacts import SEAT_FIELDS, gibbs_from_matrix, law_vector
 from cosim.models.rider.kernels import (
     C_GAINS,
+    body_outputs,
     constant_views,
     euler_advance,
     evaluate,
@@ -103,8 +104,8 @@ def q_with_angles(rm: RiderModel, q: np.ndarray, angles: np.ndarray) -> np.ndarr
 
 #: views into the Pinocchio data and fext, the work array and the constants (rebound
 #: after a copy: ``RiderData.__setstate__``)
-_VIEWS = ("_oM", "_liR", "_vJ", "_fJ", "_J", "_anchors", "_anchors_new", "_react", "_pts_local",
-          "_seat_p", "_grip_p", "_peg_p", "_wob_exp", "_gains", "_wob_coef")
+_VIEWS = ("_oM", "_liR", "_vJ", "_aJ", "_fJ", "_J", "_anchors", "_anchors_new", "_react",
+          "_pts_local", "_seat_p", "_grip_p", "_peg_p", "_wob_exp", "_gains", "_wob_coef")
 
 #: the arrays and values of the FMU state (``state``, ``set_state``): every mutable
 #: quantity the next step reads
@@ -178,6 +179,8 @@ class RiderData:
         self._vJ = buffer_view(d.v[0].vector, d.v[1].vector, nj, 6)
         #: (njoints, 6): external wrench (force, torque about the joint origin), joint frame
         self._fJ = buffer_view(self.fext[0].vector, self.fext[1].vector, nj, 6)
+        #: (njoints, 6): spatial acceleration (linear, angular), joint frame
+        self._aJ = buffer_view(d.a[0].vector, d.a[1].vector, nj, 6)
         #: (6, nv): the joint Jacobians of ``computeJointJacobians`` (world convention)
         self._J = d.J
         w = self._work
@@ -456,3 +459,16 @@ def outputs(model: RiderModel, d: RiderData,
     # the CoM from the placements just computed (same as centerOfMass(m, d, q))
     com = pin.centerOfMass(m, pd, pin.KinematicLevel.POSITION, False)
     return {"pelvis_a": ap.copy(), "head_a": ah.copy(), "com": com.copy()}
+
+
+def output_values(model: RiderModel, d: RiderData, out: np.ndarray,
+                  kinematics_current: bool = False) -> None:
+    """The compiled ``outputs`` and ``comfort.seat_pelvis_acceleration`` into out (15,):
+    pelvis_a, head_a (m/s^2, segment frames), com (m, world), the pelvis at the seat
+    contact (m/s^2, rad/s^2; saddle frame) (``kernels.body_outputs``).
+    ``kinematics_current``: ``pin_data`` already holds the second-order forward
+    kinematics of (q, v, a)."""
+    if not kinematics_current:
+        pin.forwardKinematics(model.model, d.pin_data, d.q, d.v, d.a)
+    body_outputs(d._oM, d._vJ, d._aJ, model.output_joints, model.output_points,
+                 d.seat.radius, d._ports[0, 3:7], model.body_masses, model.body_levers, out)

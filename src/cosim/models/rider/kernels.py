@@ -481,3 +481,75 @@ def steer_arm_torques(
             vy = J[1, col] + wz * px - wx * pz
             vz = J[2, col] + wx * py - wy * px
             bias[arm_dofs[k, i]] = s * (vx * f0 + vy * f1 + vz * f2)
+
+
+@njit
+def body_outputs(
+    oM: np.ndarray, vJ: np.ndarray, aJ: np.ndarray, joints: np.ndarray,
+    points: np.ndarray, radius: float, saddle_q: np.ndarray, masses: np.ndarray,
+    levers: np.ndarray, out: np.ndarray,
+) -> None:  # fmt: skip
+    """The body and comfort accelerations and the CoM from Pinocchio's second-order
+    forward kinematics (``oM``, ``vJ`` and ``aJ``: placements, spatial velocities and
+    accelerations of every joint, layouts above); the compiled form of
+    ``data.outputs`` and ``comfort.seat_pelvis_acceleration`` (the test compares them).
+
+    joints (2,): pelvis and head joints; points (2, 3): the head CoM in the head frame,
+    the seat sphere centre in the pelvis frame (m); radius (m) of the seat sphere;
+    saddle_q (4,): the saddle port quaternion (w x y z); masses (nj,), levers (nj, 3):
+    the joints' body masses (kg) and CoMs (m, joint frames). out (15,): pelvis origin
+    and head CoM classical accelerations (m/s^2, their frames), body CoM (m, world),
+    the pelvis at the seat contact: classical acceleration (m/s^2) and angular
+    acceleration (rad/s^2), saddle frame axes. Classical acceleration of a body point
+    p: a + alpha x p + omega x (v + omega x p) (body axes)."""
+    R = np.empty((3, 3))
+    acc = np.empty(3)
+    for k in range(2):  # pelvis origin (k = 0, p = 0), head CoM (k = 1)
+        j = joints[k]
+        px, py, pz = (0.0, 0.0, 0.0) if k == 0 else (points[0, 0], points[0, 1],
+                                                     points[0, 2])
+        _point_acceleration(vJ[j], aJ[j], px, py, pz, acc)
+        out[3 * k], out[3 * k + 1], out[3 * k + 2] = acc[0], acc[1], acc[2]
+    cx = cy = cz = total = 0.0
+    for j in range(oM.shape[0]):
+        m, lx, ly, lz = masses[j], levers[j, 0], levers[j, 1], levers[j, 2]
+        cx += m * (oM[j, 9] + oM[j, 0] * lx + oM[j, 3] * ly + oM[j, 6] * lz)
+        cy += m * (oM[j, 10] + oM[j, 1] * lx + oM[j, 4] * ly + oM[j, 7] * lz)
+        cz += m * (oM[j, 11] + oM[j, 2] * lx + oM[j, 5] * ly + oM[j, 8] * lz)
+        total += m
+    out[6], out[7], out[8] = cx / total, cy / total, cz / total
+    # the pelvis at the seat contact: the sphere's lowest point along the saddle normal
+    _quat_to_matrix(saddle_q[0], saddle_q[1], saddle_q[2], saddle_q[3], R)
+    j = joints[0]
+    nx, ny, nz = radius * R[0, 2], radius * R[1, 2], radius * R[2, 2]  # world
+    c = np.empty(3)
+    for a in range(3):  # centre - R_pelvis^T (radius n), pelvis frame
+        c[a] = points[1, a] - (oM[j, 3 * a] * nx + oM[j, 3 * a + 1] * ny
+                               + oM[j, 3 * a + 2] * nz)
+    _point_acceleration(vJ[j], aJ[j], c[0], c[1], c[2], acc)
+    for a in range(3):  # pelvis axes -> world -> saddle axes
+        lin = 0.0
+        ang = 0.0
+        for b in range(3):
+            wb = oM[j, b] * acc[0] + oM[j, 3 + b] * acc[1] + oM[j, 6 + b] * acc[2]
+            wa = (oM[j, b] * aJ[j, 3] + oM[j, 3 + b] * aJ[j, 4] + oM[j, 6 + b] * aJ[j, 5])
+            lin += R[b, a] * wb
+            ang += R[b, a] * wa
+        out[9 + a], out[12 + a] = lin, ang
+
+
+@njit
+def _point_acceleration(v: np.ndarray, a: np.ndarray, px: float, py: float, pz: float,
+                        out: np.ndarray) -> None:  # fmt: skip
+    """Classical acceleration (body axes) of the body point p from the body's spatial
+    velocity v and acceleration a (linear, angular; body axes, at the frame origin)."""
+    wx, wy, wz = v[3], v[4], v[5]
+    vx = v[0] + wy * pz - wz * py  # velocity of p: v + omega x p
+    vy = v[1] + wz * px - wx * pz
+    vz = v[2] + wx * py - wy * px
+    ax = a[0] + a[4] * pz - a[5] * py  # spatial acceleration at p: a + alpha x p
+    ay = a[1] + a[5] * px - a[3] * pz
+    az = a[2] + a[3] * py - a[4] * px
+    out[0] = ax + wy * vz - wz * vy
+    out[1] = ay + wz * vx - wx * vz
+    out[2] = az + wx * vy - wy * vx

@@ -121,6 +121,13 @@ class RiderModel:
     #: (2, 7): each arm's DOFs (``arm_dofs``: left, right) and (2, 7) their v indices
     arm_table: np.ndarray = field(repr=False, default=None)
     arm_cols: np.ndarray = field(repr=False, default=None)
+    #: (njoints,) kg and (njoints, 3) m: each joint's body mass and CoM (joint frame)
+    body_masses: np.ndarray = field(repr=False, default=None)
+    body_levers: np.ndarray = field(repr=False, default=None)
+    #: (2,) pelvis and head joints, (2, 3) m: head CoM (head frame), seat sphere centre
+    #: (pelvis frame): the points of ``data.output_values``
+    output_joints: np.ndarray = field(repr=False, default=None)
+    output_points: np.ndarray = field(repr=False, default=None)
     #: the data whose armature is loaded in ``model`` ([armature array] or [None])
     armature_of: list = field(repr=False, compare=False, default_factory=lambda: [None])
 
@@ -318,4 +325,9 @@ def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
         hand_joints=np.array([seg_joint["hand_left"], seg_joint["hand_right"]]),
         arm_table=np.array([arm_dofs["left"], arm_dofs["right"]]),
         arm_cols=np.array(dof_v)[np.array([arm_dofs["left"], arm_dofs["right"]])],
+        body_masses=np.array([i.mass for i in m.inertias]),
+        body_levers=np.array([i.lever for i in m.inertias]),
+        output_joints=np.array([seg_joint["pelvis"], seg_joint["head"]]),
+        output_points=np.array([np.asarray(anthro.segments["head"].com, float),
+                                seat_centre]),
     )
