@@ -98,11 +98,11 @@ def clocked_run(config: Path, stop: float, out: Path, sets: list[str]) -> dict[s
     cpu0 = _cpu()
     result = simulate(load(config, sets, stop), out, observers=[clock])
     meta = result.metadata
-    if meta["status"] != "ok":
+    if meta["status"] not in ("ok", "terminated"):  # a fall ends the run: timed so far
         raise SystemExit(f"{config} {sets}: run failed: {meta.get('reason')}")
     return {"loop_cpu": clock.last_cpu - clock.started_cpu,
             "loop_wall": meta["step_loop_time_s"], "setup_wall": meta["setup_time_s"],
-            "setup_cpu": clock.started_cpu - cpu0}
+            "setup_cpu": clock.started_cpu - cpu0, "simulated": meta["simulated_time_s"]}
 
 
 def fresh_setup(config: Path, sets: list[str], out: Path) -> float:
@@ -134,12 +134,16 @@ def grid(config: Path, riders: list[tuple], stop: float, rounds: int, fresh: boo
           f"{'set-up wall':>12}" + (f" {'new process':>12}" if fresh else ""))
     med: dict[tuple, dict[str, float]] = {}
     for r, vals in rows.items():
+        for v in vals:  # real-time factors of the time simulated (to a fall, if one)
+            v["rtf_cpu"] = v["simulated"] / v["loop_cpu"]
+            v["rtf_wall"] = v["simulated"] / v["loop_wall"]
         med[r] = m = {k: statistics.median(v[k] for v in vals) for k in vals[0]}
         name = f"{r[0]} {r[1]:.2f} m {r[2]:.0f} kg x{r[3]:g}"
-        print(f"  {name:<26} {stop / m['loop_cpu']:8.1f}x {stop / m['loop_wall']:9.1f}x "
+        fell = "" if m["simulated"] >= stop - 1e-9 else f"  (fell at {m['simulated']:.2f} s)"
+        print(f"  {name:<26} {m['rtf_cpu']:8.1f}x {m['rtf_wall']:9.1f}x "
               f"{m['setup_cpu']:9.2f} s {m['setup_wall']:10.2f} s"
-              + (f" {m['fresh_setup']:10.2f} s" if fresh else ""))
-    worst = min(stop / m["loop_cpu"] for m in med.values())
+              + (f" {m['fresh_setup']:10.2f} s" if fresh else "") + fell)
+    worst = min(m["rtf_cpu"] for m in med.values())
     key = "fresh_setup" if fresh else "setup_wall"
     longest = max(m[key] for m in med.values())
     print(f"  slowest rider: {worst:.1f}x real time (loop CPU; goal >= 20x); longest set-up "
