@@ -26,6 +26,11 @@ variables are those of docs/interfaces.md (rider section); parameters:
 Outputs ``anthropometry.female stature mass`` repeat the parameters, valid in
 initialisation mode, for the controller's arm map (the rider stated once).
 
+A state that is no longer finite ends the simulation the FMI 2.0 way
+(``FmuAdapter.end_simulation``: ``fmi2Discard``, ``fmi2Terminated`` true), the reason
+naming the joint of the first bad coordinate (``data.state_reason``), before a NaN
+reaches the motorcycle through the port forces.
+
 Initialisation (exit of initialisation mode): the body is placed by inverse kinematics
 on the port positions read then (hands on the grips, pelvis on the saddle, feet on the
 pegs), settled to static equilibrium with the ports at rest, and given the saddle port's
@@ -46,7 +51,7 @@ from cosim.models.contract import ARM_DOFS, PORT_KINEMATICS, PORT_WRENCH, PORTS,
 from cosim.models.rider.body import PortKinematics
 from cosim.models.rider.body import RiderBody as RiderBodyPair
 from cosim.models.rider.comfort import neck_load
-from cosim.models.rider.data import angles_from_q, output_values
+from cosim.models.rider.data import angles_from_q, output_values, state_reason
 from cosim.models.rider.data import set_state as set_data_state
 from cosim.models.rider.init import initialise
 from cosim.models.rider.model import rider_model
@@ -96,6 +101,9 @@ def _body_outputs() -> tuple[Signal, ...]:
     out += [Signal(f"angle.{d}", "rad", f"joint angle {d} (spherical: rotation vector "
                    "component)") for d in DOFS]
     out += [Signal(f"torque.{d}", "N.m", f"actuator torque of joint DOF {d}") for d in DOFS]
+    out.append(Signal("steer.felt_torque", "N.m", "torque the hands put on the bars about "
+                      "the steering axis over the last step (positive turning left; "
+                      "steering by torque)"))
     return tuple(out)
 
 
@@ -219,6 +227,9 @@ class RiderBody(FmuAdapter):
         self._model.step(d, step_size)
         self._kinematics_at = None  # the output groups' forward kinematics: not yet
         self._port_outputs()
+        reason = state_reason(self._model, d, current_time + step_size)
+        if reason is not None:
+            self.end_simulation(reason)
 
     def _output_values(self) -> np.ndarray:
         """(15,) the accelerations and CoM of both lazy output groups (body and comfort
@@ -242,6 +253,7 @@ class RiderBody(FmuAdapter):
         nd = len(DOFS)
         y[n + 10 : n + 10 + nd] = angles_from_q(rm, d.q)[self._dof_out]
         y[n + 10 + nd : n + 10 + 2 * nd] = d.joint_torques[self._dof_out]
+        y[n + 10 + 2 * nd] = d.steer_felt
 
     def _comfort_outputs(self) -> None:
         n = self._comfort_at

@@ -22,6 +22,7 @@ import numpy as np
 
 from cosim.models.rider import data as rd
 from cosim.models.rider.data import (  # noqa: F401 (re-exported)
+    RATE_DIVERGED,
     PortKinematics,
     RiderData,
     angles_from_q,
@@ -152,6 +153,10 @@ class RiderBody:
         on the motorcycle, world."""
         return rd.step(self.rm, self.rider_data, dt, ports)
 
+    def state_reason(self, t: float) -> str | None:
+        """``data.state_reason``: why the simulation should end at t (s), or None."""
+        return rd.state_reason(self.rm, self.rider_data, t)
+
     def outputs(self) -> dict[str, np.ndarray]:
         """``data.outputs``: pelvis and head accelerations, body CoM."""
         return rd.outputs(self.rm, self.rider_data)
@@ -171,6 +176,6 @@ def _data_property(name: str) -> property:
 # each, rather than the generic fallback of ``__getattr__``
 for _name in ("q", "v", "a", "tau", "fext", "act", "_ports", "seat", "h_stable", "h_max",
               "R_off", "disturbance", "steer_torque", "steer_axis", "port_F", "port_T",
-              "port_W", "seat_penetration"):
+              "port_W", "seat_penetration", "steer_felt", "_steer_axis_world"):
     setattr(RiderBody, _name, _data_property(_name))
 del _name

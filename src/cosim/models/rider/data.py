@@ -54,12 +54,17 @@ from cosim.models.rider.kernels import (
     joint_angles,
     pack_constants,
     steer_arm_torques,
+    wobble_step_ratio,
 )
+from cosim.models.rider.steering import felt_torque
 
 if TYPE_CHECKING:
     from cosim.models.rider.model import RiderModel
 
 PORTS = ("saddle", "grip_left", "grip_right", "peg_left", "peg_right")  #: = contract.PORTS
+
+#: rad/s or m/s: a generalised velocity beyond this is a diverging integration
+RATE_DIVERGED = 1.0e3
 
 
 @dataclass
@@ -110,7 +115,8 @@ _VIEWS = ("_oM", "_liR", "_vJ", "_aJ", "_fJ", "_J", "_anchors", "_anchors_new", 
 #: the arrays and values of the FMU state (``state``, ``set_state``): every mutable
 #: quantity the next step reads
 STATE_ARRAYS = ("q", "v", "a", "integ", "set_value", "q0", "torque_in", "mode", "R_off",
-                "anchors", "ports", "disturbance", "port_W", "steer_axis")
+                "anchors", "ports", "disturbance", "port_W", "steer_axis",
+                "_steer_axis_world")
 
 
 class RiderData:
@@ -146,6 +152,11 @@ class RiderData:
         self.disturbance = np.zeros(3)  #: N m, lumbus torque (lumbus joint axes)
         #: N m, steering torque the arms apply about the steering axis (``steering``)
         self.steer_torque = 0.0
+        #: N m, the torque the hands put on the bars about the steering axis over the last
+        #: step (``steering.felt_torque``; steering by torque)
+        self.steer_felt = 0.0
+        #: (3,) the steering axis in the world at the last step start (``steer_bias``)
+        self._steer_axis_world = np.zeros(3)
         #: (3,) the steering axis in the grip port frames (``steering.steer_axis_local``)
         self.steer_axis = np.array([-math.sin(0.4538), 0.0, math.cos(0.4538)])
         self._ports = np.zeros((5, 13))  #: port rows (r, q wxyz, v, w), world
@@ -245,7 +256,7 @@ class RiderData:
                "ports": self._ports}
         out = {k: np.array(src[k] if k in src else getattr(self, k)) for k in STATE_ARRAYS}
         out.update(strength=act.strength, h_max=self.h_max, h_stable=self.h_stable,
-                   steer_torque=float(self.steer_torque),
+                   steer_torque=float(self.steer_torque), steer_felt=float(self.steer_felt),
                    seat_penetration=float(self.seat_penetration))
         return out
 
@@ -275,6 +286,8 @@ def set_state(model: RiderModel, d: RiderData, state: dict) -> None:
     d.port_F, d.port_T = d.port_W[:, :3], d.port_W[:, 3:]
     d.steer_axis = arr("steer_axis")
     d.steer_torque = float(state["steer_torque"])
+    d.steer_felt = float(state["steer_felt"])
+    d._steer_axis_world = arr("_steer_axis_world")
     d.seat_penetration = float(state["seat_penetration"])
     d.h_max = float(state["h_max"])
     d.h_stable = None if state["h_stable"] is None else float(state["h_stable"])
@@ -397,7 +410,7 @@ def steer_bias(model: RiderModel, d: RiderData) -> None:
     pin.computeJointJacobians(model.model, d.pin_data, d.q)
     steer_arm_torques(d._J, d._oM, model.hand_joints, model.hand_point, d._ports[1, 3:7],
                       d.steer_axis, float(d.steer_torque), model.arm_table, model.arm_cols,
-                      d.act.bias)
+                      d.act.bias, d._steer_axis_world)
 
 
 def step(model: RiderModel, d: RiderData, dt: float,
@@ -416,6 +429,10 @@ def step(model: RiderModel, d: RiderData, dt: float,
     elif d.act.bias[model.arm_all].any():
         d.act.bias[model.arm_all] = 0.0
     n = max(1, math.ceil(dt / d.h_internal_max - 1e-9))
+    r = wobble_step_ratio(d.q, d.v, model.wob_q, model.wob_v, d._wob_coef, d._wob_exp,
+                          model.wob_law.mass6)
+    if r < 1.0:  # the hardening wobbling masses want a smaller step (their limit)
+        n = max(n, math.ceil(dt / (d.h_internal_max * r) - 1e-9))
     h = dt / n
     advance(model, d, acceleration(model, d, h), h)
     W = d._react.copy()
@@ -425,8 +442,37 @@ def step(model: RiderModel, d: RiderData, dt: float,
     if n > 1:
         W /= n
     d.port_W = W  #: (5, 6): port_F and port_T side by side (the FMU's output rows)
+    if d.steer_torque:
+        d.steer_felt = felt_torque(d._ports[1:3, 0:3], W[1:3], d._steer_axis_world)
     d.port_F, d.port_T = W[:, :3], W[:, 3:]
     return d.port_F, d.port_T
+
+
+def state_reason(model: RiderModel, d: RiderData, t: float) -> str | None:
+    """Why the simulation should end at time ``t`` (s), or None: q or v not finite, or
+    a generalised velocity beyond ``RATE_DIVERGED`` (a diverging integration; joint
+    rates of the body stay below ~50 rad/s), naming the Pinocchio joint of the first
+    bad coordinate (a bone joint, ``pelvis`` or ``wobble_<segment>``)."""
+    q, v = d.q, d.v
+    total = float(q.sum() + v.sum())
+    if math.isfinite(total) and float(np.abs(v).max()) < RATE_DIVERGED:
+        return None
+    m = model.model
+    for name, x, start, size in (("q", q, m.idx_qs, m.nqs), ("v", v, m.idx_vs, m.nvs)):
+        bad = np.flatnonzero(~np.isfinite(x))
+        if bad.size:
+            return (f"state not finite at t = {t:.3f} s (first: {name}[{bad[0]}], joint "
+                    f"{_joint_of(m, start, size, int(bad[0]))})")
+    k = int(np.argmax(np.abs(v)))
+    return (f"state diverging at t = {t:.3f} s (v[{k}] = {v[k]:.3g}, joint "
+            f"{_joint_of(m, m.idx_vs, m.nvs, k)})")
+
+
+def _joint_of(model: pin.Model, start, size, k: int) -> str:
+    """The name of the joint whose coordinates (q or v: their start indices and sizes)
+    hold index k."""
+    return model.names[next(j for j in range(1, model.njoints)
+                            if start[j] <= k < start[j] + size[j])]  # fmt: skip
 
 
 # -- outputs ----------------------------------------------------------------------------

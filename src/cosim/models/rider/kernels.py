@@ -242,6 +242,45 @@ def generalised_forces(
 
 
 @njit
+def wobble_step_ratio(
+    q: np.ndarray, v: np.ndarray, wob_q: np.ndarray, wob_v: np.ndarray,
+    wob_coef: np.ndarray, wob_exp: np.ndarray, mass6: np.ndarray,
+) -> float:  # fmt: skip
+    """The smallest over the wobbling masses' axes of h_local / h_linear: the stability
+    limit (``stability.element_limit``) of the element with its incremental stiffness
+    c + Se_c c_nl |X|^(Se_c - 1) and explicit damping Se_d d_nl |V|^(Se_d - 1) at the
+    current state (|X|, |V| the norms of the translation, Gibbs vector and their rates;
+    the linear damping d implicit) over that of the linear element; 1 at most. Below 1
+    when the hardening springs or the velocity-squared dampers (``generalised_forces``)
+    stiffen the law beyond the linear one the internal step was chosen for."""
+    ect, ecr, edt, edr = wob_exp[0], wob_exp[1], wob_exp[2], wob_exp[3]
+    ratio = 1.0
+    for k in range(wob_q.shape[0]):
+        iq, iv = wob_q[k], wob_v[k]
+        s = 2.0 / q[iq[6]]
+        xt = math.sqrt(q[iq[0]] ** 2 + q[iq[1]] ** 2 + q[iq[2]] ** 2)
+        xr = abs(s) * math.sqrt(q[iq[3]] ** 2 + q[iq[4]] ** 2 + q[iq[5]] ** 2)
+        vt = math.sqrt(v[iv[0]] ** 2 + v[iv[1]] ** 2 + v[iv[2]] ** 2)
+        vr = math.sqrt(v[iv[3]] ** 2 + v[iv[4]] ** 2 + v[iv[5]] ** 2)
+        for b in range(6):
+            c, cnl, d, dnl = wob_coef[0, k, b], wob_coef[1, k, b], wob_coef[2, k, b], \
+                wob_coef[3, k, b]
+            if b < 3:
+                kk = c + ect * cnl * _spow1(xt, ect)
+                ce = edt * dnl * _spow1(vt, edt)
+            else:
+                kk = c + ecr * cnl * _spow1(xr, ecr)
+                ce = edr * dnl * _spow1(vr, edr)
+            m = mass6[k, b]
+            dl = ce - d
+            h_loc = 4.0 * m / (dl + math.sqrt(dl * dl + 4.0 * kk * m))
+            h_lin = 4.0 * m / (-d + math.sqrt(d * d + 4.0 * c * m))
+            if h_loc < ratio * h_lin:
+                ratio = h_loc / h_lin
+    return ratio
+
+
+@njit
 def joint_angles(
     q: np.ndarray, sph_q: np.ndarray, sph_dof: np.ndarray, ang_q: np.ndarray,
     ang_dof: np.ndarray, out: np.ndarray,
@@ -441,7 +480,7 @@ def evaluate(
 def steer_arm_torques(
     J: np.ndarray, oM: np.ndarray, hand_joints: np.ndarray, hand_points: np.ndarray,
     port_q: np.ndarray, axis_local: np.ndarray, torque: float, arm_dofs: np.ndarray,
-    arm_cols: np.ndarray, bias: np.ndarray,
+    arm_cols: np.ndarray, bias: np.ndarray, axis_world: np.ndarray,
 ) -> None:  # fmt: skip
     """``steering.arm_torques`` into ``bias`` (the arm DOFs' entries), from Pinocchio's
     joint Jacobians (``computeJointJacobians`` of the configuration: J (6, nv), world
@@ -453,12 +492,14 @@ def steer_arm_torques(
     grip port quaternion ``port_q`` (w x y z)); each arm DOF's torque is its point
     Jacobian column times its hand's force, J_p = J_lin - [p]x J_ang. hand_joints (2,),
     hand_points (2, 3) in the hand frames; arm_dofs (2, n) the DOF indices (bias
-    entries) of each arm, arm_cols (2, n) their velocity indices (J columns)."""
+    entries) of each arm, arm_cols (2, n) their velocity indices (J columns); the
+    steering axis in the world into axis_world (3,)."""
     R = np.empty((3, 3))
     _quat_to_matrix(port_q[0], port_q[1], port_q[2], port_q[3], R)
     a0 = R[0, 0] * axis_local[0] + R[0, 1] * axis_local[1] + R[0, 2] * axis_local[2]
     a1 = R[1, 0] * axis_local[0] + R[1, 1] * axis_local[1] + R[1, 2] * axis_local[2]
     a2 = R[2, 0] * axis_local[0] + R[2, 1] * axis_local[1] + R[2, 2] * axis_local[2]
+    axis_world[0], axis_world[1], axis_world[2] = a0, a1, a2
     p = np.empty((2, 3))
     for k in range(2):
         j = hand_joints[k]

@@ -15,6 +15,10 @@ rider's impedance is).
 
 The steering axis in the grip port frames (the steering assembly's axes: x forward,
 z up at zero steer) is (-sin caster, 0, cos caster).
+
+The torque that reaches the bars (``felt_torque``) is less than the command: the
+couple's reaction turns the trunk and the arm posture PIDs (set values: the posture on
+the turned bars) push back on the grips (docs/road_and_control.md, "Steering by torque").
 """
 
 from __future__ import annotations
@@ -39,11 +43,7 @@ def couple_forces(torque: float, axis: np.ndarray, r_left: np.ndarray, r_right: 
     d_perp2 = float(d @ d - (axis @ d) ** 2)
     if d_perp2 <= 1e-12:
         return np.zeros(3)
-    # axis x d in floats: the products and differences of np.cross (the same bits),
-    # without its array overhead (it is called at every step of the ride)
-    (a0, a1, a2), (d0, d1, d2) = axis.tolist(), d.tolist()
-    c = np.array([a1 * d2 - a2 * d1, a2 * d0 - a0 * d2, a0 * d1 - a1 * d0])
-    return (torque / d_perp2) * c
+    return (torque / d_perp2) * _cross(axis, d)
 
 
 def arm_torques(body, torque: float, axis: np.ndarray) -> np.ndarray:
@@ -70,3 +70,22 @@ def arm_torques(body, torque: float, axis: np.ndarray) -> np.ndarray:
         idx = body.arm_dofs[side]
         out[idx] = g[rm.dof_v[idx]]
     return out
+
+
+def felt_torque(grips: np.ndarray, wrenches: np.ndarray, axis: np.ndarray) -> float:
+    """N m, the torque the hands put on the bars about ``axis`` (unit, world): the
+    moment of the grip wrenches (2 x 6: force N, torque N m, world; on the motorcycle)
+    about the grips' midpoint, along the axis. grips (2, 3): the grip port positions (m,
+    world). Exact for the couple; a net force F gives an error of the axis' offset from
+    the midpoint times F (a few cm: ~4 N m per 100 N)."""
+    mid = 0.5 * (grips[0] + grips[1])
+    m = _cross(grips[0] - mid, wrenches[0, :3]) + _cross(grips[1] - mid, wrenches[1, :3])
+    return float(axis @ (m + wrenches[0, 3:] + wrenches[1, 3:]))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors: np.cross's products and differences (the same bits) in
+    floats, without its array overhead (the ride calls these at every step)."""
+    (a0, a1, a2), (b0, b1, b2) = a.tolist(), b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
