@@ -25,7 +25,8 @@ the first to the last step, read by an observer, and wall, the master's own loop
 timing), and of the set-up (loading the config, instantiation and initialisation: CPU
 seconds, and wall, run.json's ``setup_time_s``); ``--fresh`` adds the set-up of
 ``cosim run`` in a new process (imports and loading the compiled kernels included).
-``--rider "female 1.52 50 0.5"`` runs one rider (repeatable).
+``--rider "female 1.52 50 0.5"`` runs one rider (repeatable). A run that ends early (a
+fall, a failure) is timed up to its end, and the table says where it ended.
 
 Run: ``.venv/bin/python benchmarks/bench_ride.py [CONFIG] [--stop T] [--grid]``.
 """
@@ -97,9 +98,7 @@ def clocked_run(config: Path, stop: float, out: Path, sets: list[str]) -> dict[s
     clock = CpuClock()
     cpu0 = _cpu()
     result = simulate(load(config, sets, stop), out, observers=[clock])
-    meta = result.metadata
-    if meta["status"] not in ("ok", "terminated"):  # a fall ends the run: timed so far
-        raise SystemExit(f"{config} {sets}: run failed: {meta.get('reason')}")
+    meta = result.metadata  # a fall or a failure ends the run: timed up to there
     return {"loop_cpu": clock.last_cpu - clock.started_cpu,
             "loop_wall": meta["step_loop_time_s"], "setup_wall": meta["setup_time_s"],
             "setup_cpu": clock.started_cpu - cpu0, "simulated": meta["simulated_time_s"]}
@@ -111,7 +110,7 @@ def fresh_setup(config: Path, sets: list[str], out: Path) -> float:
     (imports, loading the compiled kernels, instantiation and initialisation)."""
     cmd = [sys.executable, "-m", "cosim.cli", "run", str(config), "--stop", "0.02",
            "--out", str(out)] + [a for kv in sets for a in ("--set", kv)]
-    subprocess.run(cmd, check=True, capture_output=True)
+    subprocess.run(cmd, check=False, capture_output=True)
     return json.loads((out / "run.json").read_text())["setup_time_s"]
 
 
@@ -139,7 +138,7 @@ def grid(config: Path, riders: list[tuple], stop: float, rounds: int, fresh: boo
             v["rtf_wall"] = v["simulated"] / v["loop_wall"]
         med[r] = m = {k: statistics.median(v[k] for v in vals) for k in vals[0]}
         name = f"{r[0]} {r[1]:.2f} m {r[2]:.0f} kg x{r[3]:g}"
-        fell = "" if m["simulated"] >= stop - 1e-9 else f"  (fell at {m['simulated']:.2f} s)"
+        fell = "" if m["simulated"] >= stop - 1e-9 else f"  (ended at {m['simulated']:.2f} s)"
         print(f"  {name:<26} {m['rtf_cpu']:8.1f}x {m['rtf_wall']:9.1f}x "
               f"{m['setup_cpu']:9.2f} s {m['setup_wall']:10.2f} s"
               + (f" {m['fresh_setup']:10.2f} s" if fresh else "") + fell)
