@@ -120,17 +120,25 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
             "port_F": np.array(port_F), "port_T": np.array(port_T)}  # fmt: skip
 
 
+def _first_substep(body: RiderBody) -> tuple[np.ndarray, np.ndarray]:
+    """The first internal step of ``body.step(H)`` (the wobbling masses' step ratio may
+    split H into several): its port reactions (F, T) are those of the state it starts
+    from."""
+    body._advance(body._acceleration(H), H)
+    return body._react[:, :3].copy(), body._react[:, 3:].copy()
+
+
 def test_step_equals_the_per_contact_evaluation(riding) -> None:
     body, ports = copy.deepcopy(riding)
     ref = _reference(body, ports)
-    body.step(H)  # one sub-step: its reactions are those of this state
+    port_F, port_T = _first_substep(body)
     for j, w in ref["fext"]:
         np.testing.assert_allclose(body.fext[j].vector, w, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(body.tau, ref["tau"], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(body.act.integ, ref["integ"], rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(body.port_F, ref["port_F"], rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(body.port_T, ref["port_T"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(port_F, ref["port_F"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(port_T, ref["port_T"], rtol=1e-9, atol=1e-9)
     assert np.abs(ref["port_F"]).max() > 10.0  # loaded contacts, not a trivial agreement
 
 
@@ -139,7 +147,7 @@ def test_saturated_pid_equals_the_actuator_law(riding) -> None:
     body.act.set_value[body.defined_modes == DEFINED] += 1.5  # beyond every torque limit
     body.act.integ[body.defined_modes == DEFINED] += 3.0
     ref = _reference(body, ports)
-    body.step(H)
+    _first_substep(body)
     assert np.abs(ref["act_tau"]).max() == pytest.approx(60.0)  # the shoulder limit
     np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(body.act.integ, ref["integ"], rtol=1e-12, atol=1e-15)
@@ -156,7 +164,7 @@ def test_set_values_and_torque_mode_changed_between_steps(riding) -> None:
     body.act.set_modes(modes)
     body.act.torque_in[:] = 7.0
     ref = _reference(body, ports)
-    body.step(H)
+    _first_substep(body)
     np.testing.assert_allclose(body.tau, ref["tau"], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
     assert body.joint_torques[body.rm.dof_names.index("knee_left_y")] == 7.0
@@ -243,31 +251,6 @@ def test_packed_arrays_are_rebound_in_a_copy(riding) -> None:
     assert c._seat_p[1] == pytest.approx(k * seat_cz) and body._seat_p[1] == seat_cz
     c.peg_anchor = [[0.01, 0.02], [0.03, 0.04]]
     assert c._work[2:6].tolist() == [0.01, 0.02, 0.03, 0.04]
-
-
-def test_steer_kernel_equals_the_point_jacobian_statics(riding) -> None:
-    """The compiled steering bias (``kernels.steer_arm_torques`` on Pinocchio's joint
-    Jacobians, world convention) against ``steering.arm_torques`` (Pinocchio's point
-    Jacobians, numpy) at turned grips and a disturbed configuration: the same arm
-    torques to rounding, zero on every other DOF."""
-    from cosim.models.rider import data as rd
-    from cosim.models.rider.steering import arm_torques
-
-    body = copy.deepcopy(riding[0])
-    rng = np.random.default_rng(3)
-    for _ in range(3):
-        body.q = pin.integrate(body.model, body.q, 0.05 * rng.normal(size=body.model.nv))
-        turn = pin.Quaternion(pin.exp3(rng.normal(scale=0.3, size=3)))
-        body._ports[1, 3:7] = [turn.w, turn.x, turn.y, turn.z]
-        body.steer_torque = 7.5
-        axis = turn.matrix() @ body.steer_axis
-        ref = arm_torques(body, 7.5, axis)
-        body.act.bias[:] = 0.0
-        rd.steer_bias(body.rm, body.rider_data)
-        arm = body.rm.arm_all
-        assert np.abs(ref[arm]).max() > 1.0
-        np.testing.assert_allclose(body.act.bias[arm], ref[arm], rtol=0, atol=1e-14 * 10)
-        assert not np.delete(body.act.bias, arm).any()
 
 
 def test_output_kernel_equals_pinocchios_frame_accelerations(riding) -> None:

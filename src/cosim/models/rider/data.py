@@ -53,10 +53,9 @@ from cosim.models.rider.kernels import (
     evaluate,
     joint_angles,
     pack_constants,
-    steer_arm_torques,
     wobble_step_ratio,
 )
-from cosim.models.rider.steering import felt_torque
+from cosim.models.rider.steering import arm_torques, felt_torque
 
 if TYPE_CHECKING:
     from cosim.models.rider.model import RiderModel
@@ -109,7 +108,7 @@ def q_with_angles(rm: RiderModel, q: np.ndarray, angles: np.ndarray) -> np.ndarr
 
 #: views into the Pinocchio data and fext, the work array and the constants (rebound
 #: after a copy: ``RiderData.__setstate__``)
-_VIEWS = ("_oM", "_liR", "_vJ", "_aJ", "_fJ", "_J", "_anchors", "_anchors_new", "_react",
+_VIEWS = ("_oM", "_liR", "_vJ", "_aJ", "_fJ", "_anchors", "_anchors_new", "_react",
           "_pts_local", "_seat_p", "_grip_p", "_peg_p", "_wob_exp", "_gains", "_wob_coef")
 
 #: the arrays and values of the FMU state (``state``, ``set_state``): every mutable
@@ -192,8 +191,6 @@ class RiderData:
         self._fJ = buffer_view(self.fext[0].vector, self.fext[1].vector, nj, 6)
         #: (njoints, 6): spatial acceleration (linear, angular), joint frame
         self._aJ = buffer_view(d.a[0].vector, d.a[1].vector, nj, 6)
-        #: (6, nv): the joint Jacobians of ``computeJointJacobians`` (world convention)
-        self._J = d.J
         w = self._work
         self._anchors, self._anchors_new, self._react = w[0:6], w[6:12], w[12:42].reshape(5, 6)
         ndof = self.act.mode.size
@@ -403,14 +400,18 @@ def advance(model: RiderModel, d: RiderData, a: np.ndarray, h: float) -> None:
 
 
 def steer_bias(model: RiderModel, d: RiderData) -> None:
-    """The arm torques of ``steer_torque`` at the step start into ``act.bias``: the
-    compiled ``kernels.steer_arm_torques`` on Pinocchio's joint Jacobians of the
-    configuration (``steering.arm_torques`` is the same law on Pinocchio's point
-    Jacobians; the test compares the two)."""
-    pin.computeJointJacobians(model.model, d.pin_data, d.q)
-    steer_arm_torques(d._J, d._oM, model.hand_joints, model.hand_point, d._ports[1, 3:7],
-                      d.steer_axis, float(d.steer_torque), model.arm_table, model.arm_cols,
-                      d.act.bias, d._steer_axis_world)
+    """The arm torques of ``steer_torque`` at the step start into ``act.bias``
+    (``steering.arm_torques`` about the steering axis turned with the left grip)."""
+    from cosim.models.rider.body import RiderBody
+
+    # (Python floats: the same products as numpy's scalars, without their overhead)
+    w, x, y, z = (d._ports[1, 3:7] / np.linalg.norm(d._ports[1, 3:7])).tolist()
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    d._steer_axis_world = R @ d.steer_axis
+    tau = arm_torques(RiderBody.of(model, d), d.steer_torque, d._steer_axis_world)
+    d.act.bias[model.arm_all] = tau[model.arm_all]
 
 
 def step(model: RiderModel, d: RiderData, dt: float,

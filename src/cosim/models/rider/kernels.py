@@ -477,54 +477,6 @@ def evaluate(
 
 
 @njit
-def steer_arm_torques(
-    J: np.ndarray, oM: np.ndarray, hand_joints: np.ndarray, hand_points: np.ndarray,
-    port_q: np.ndarray, axis_local: np.ndarray, torque: float, arm_dofs: np.ndarray,
-    arm_cols: np.ndarray, bias: np.ndarray, axis_world: np.ndarray,
-) -> None:  # fmt: skip
-    """``steering.arm_torques`` into ``bias`` (the arm DOFs' entries), from Pinocchio's
-    joint Jacobians (``computeJointJacobians`` of the configuration: J (6, nv), world
-    convention, linear part the velocity of the point at the world origin; oM its
-    placements, ``oM`` layout above).
-
-    The grip couple: F = T (a x d) / |d_perp|^2 on the left grip point and -F on the
-    right (d = p_left - p_right, a the steering axis: ``axis_local`` rotated by the left
-    grip port quaternion ``port_q`` (w x y z)); each arm DOF's torque is its point
-    Jacobian column times its hand's force, J_p = J_lin - [p]x J_ang. hand_joints (2,),
-    hand_points (2, 3) in the hand frames; arm_dofs (2, n) the DOF indices (bias
-    entries) of each arm, arm_cols (2, n) their velocity indices (J columns); the
-    steering axis in the world into axis_world (3,)."""
-    R = np.empty((3, 3))
-    _quat_to_matrix(port_q[0], port_q[1], port_q[2], port_q[3], R)
-    a0 = R[0, 0] * axis_local[0] + R[0, 1] * axis_local[1] + R[0, 2] * axis_local[2]
-    a1 = R[1, 0] * axis_local[0] + R[1, 1] * axis_local[1] + R[1, 2] * axis_local[2]
-    a2 = R[2, 0] * axis_local[0] + R[2, 1] * axis_local[1] + R[2, 2] * axis_local[2]
-    axis_world[0], axis_world[1], axis_world[2] = a0, a1, a2
-    p = np.empty((2, 3))
-    for k in range(2):
-        j = hand_joints[k]
-        for r in range(3):
-            p[k, r] = (oM[j, 9 + r] + oM[j, r] * hand_points[k, 0]
-                       + oM[j, 3 + r] * hand_points[k, 1] + oM[j, 6 + r] * hand_points[k, 2])
-    d0, d1, d2 = p[0, 0] - p[1, 0], p[0, 1] - p[1, 1], p[0, 2] - p[1, 2]
-    ad = a0 * d0 + a1 * d1 + a2 * d2
-    d_perp2 = d0 * d0 + d1 * d1 + d2 * d2 - ad * ad
-    c = torque / d_perp2 if d_perp2 > 1e-12 else 0.0
-    f0, f1, f2 = c * (a1 * d2 - a2 * d1), c * (a2 * d0 - a0 * d2), c * (a0 * d1 - a1 * d0)
-    for k in range(2):
-        s = 1.0 if k == 0 else -1.0
-        px, py, pz = p[k, 0], p[k, 1], p[k, 2]
-        for i in range(arm_dofs.shape[1]):
-            col = arm_cols[k, i]
-            wx, wy, wz = J[3, col], J[4, col], J[5, col]
-            # point velocity column: J_lin - p x J_ang = J_lin + J_ang x p
-            vx = J[0, col] + wy * pz - wz * py
-            vy = J[1, col] + wz * px - wx * pz
-            vz = J[2, col] + wx * py - wy * px
-            bias[arm_dofs[k, i]] = s * (vx * f0 + vy * f1 + vz * f2)
-
-
-@njit
 def body_outputs(
     oM: np.ndarray, vJ: np.ndarray, aJ: np.ndarray, joints: np.ndarray,
     points: np.ndarray, radius: float, saddle_q: np.ndarray, masses: np.ndarray,

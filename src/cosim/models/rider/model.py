@@ -117,10 +117,6 @@ class RiderModel:
     arm_all: np.ndarray = field(repr=False, default=None)  #: both arms' DOFs
     lumbus: np.ndarray = field(repr=False, default=None)  #: the lumbus DOFs (x, y, z)
     actuator_params: ActuatorParams = field(repr=False, default=None)  #: table 4 per DOF
-    hand_joints: np.ndarray = field(repr=False, default=None)  #: (2,) joints of the hands
-    #: (2, 7): each arm's DOFs (``arm_dofs``: left, right) and (2, 7) their v indices
-    arm_table: np.ndarray = field(repr=False, default=None)
-    arm_cols: np.ndarray = field(repr=False, default=None)
     #: (njoints,) kg and (njoints, 3) m: each joint's body mass and CoM (joint frame)
     body_masses: np.ndarray = field(repr=False, default=None)
     body_levers: np.ndarray = field(repr=False, default=None)
@@ -322,9 +318,6 @@ def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
         arm_all=np.concatenate([arm_dofs["left"], arm_dofs["right"]]),
         lumbus=lumbus,
         actuator_params=_actuator_params(tuple(ordered), params.integral_time),
-        hand_joints=np.array([seg_joint["hand_left"], seg_joint["hand_right"]]),
-        arm_table=np.array([arm_dofs["left"], arm_dofs["right"]]),
-        arm_cols=np.array(dof_v)[np.array([arm_dofs["left"], arm_dofs["right"]])],
         body_masses=np.array([i.mass for i in m.inertias]),
         body_levers=np.array([i.lever for i in m.inertias]),
         output_joints=np.array([seg_joint["pelvis"], seg_joint["head"]]),
