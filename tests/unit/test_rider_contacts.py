@@ -8,7 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from cosim.models.rider.contacts import grip_forces, peg_forces, peg_forces_scalar, seat_force
+from cosim.models.rider.contacts import (
+    grip_forces,
+    peg_forces,
+    peg_forces_scalar,
+    seat_force,
+    seat_patch_moment,
+)
 from cosim.models.rider.params import load_params
 
 P = load_params()
@@ -122,3 +128,36 @@ def test_peg_scalar_equals_vector_law() -> None:
     f_sc, a_sc = peg_forces_scalar(PEG, rel, anchor)
     np.testing.assert_allclose(f_sc, f_vec, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(a_sc, a_vec, rtol=1e-12, atol=1e-12)
+
+
+def _rot(axis: int, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    R = np.eye(3)
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+def test_seat_patch_moment_closed_forms():
+    """Two supports at +-b carrying C_z / 2 each: a pelvis rolled by e about the saddle's
+    x (saddle itself yawed and pitched) feels -C_z b_w^2 e about that axis (world: the
+    saddle's x), pitch alike with b_l, a rate adds -D_z b^2 e'; nothing about the normal;
+    each limited to N b (the patch edge)."""
+    seat = load_params().seat
+    bw, bl = seat.patch_half_width, seat.patch_half_length
+    Rs = _rot(2, 0.7) @ _rot(1, 0.2)
+    neutral = _rot(1, 0.2)  # the pelvis pitched forward in the riding posture
+    roll = Rs @ _rot(0, 0.01) @ neutral
+    M = seat_patch_moment(Rs, roll, neutral, np.zeros(3), 1e4, seat)
+    np.testing.assert_allclose(M, -seat.C_z * bw**2 * 0.01 * Rs[:, 0], rtol=1e-9, atol=1e-12)
+    pitch = Rs @ _rot(1, -0.02) @ neutral
+    w = Rs[:, 1] * 0.5  # pitching at 0.5 rad/s
+    M = seat_patch_moment(Rs, pitch, neutral, w, 1e4, seat)
+    np.testing.assert_allclose(M, -(seat.C_z * -0.02 + seat.D_z * 0.5) * bl**2 * Rs[:, 1],
+                               rtol=1e-9, atol=1e-12)  # fmt: skip
+    yaw = Rs @ _rot(2, 0.3) @ neutral
+    np.testing.assert_allclose(seat_patch_moment(Rs, yaw, neutral, np.zeros(3), 1e4, seat),
+                               0.0, atol=1e-9)  # fmt: skip
+    big = Rs @ _rot(0, 0.3) @ neutral  # C_z b^2 0.3 = 54 N m > N b = 300 N x 0.06 m
+    M = seat_patch_moment(Rs, big, neutral, np.zeros(3), 300.0, seat)
+    np.testing.assert_allclose(M, -300.0 * bw * Rs[:, 0], rtol=1e-9, atol=1e-12)

@@ -18,7 +18,13 @@ from cosim.models.mbs.batched import (
 )
 from cosim.models.rider.actuators import DEFINED, TORQUE
 from cosim.models.rider.body import PortKinematics, RiderBody
-from cosim.models.rider.contacts import gibbs_from_matrix, grip_forces, peg_forces, seat_force
+from cosim.models.rider.contacts import (
+    gibbs_from_matrix,
+    grip_forces,
+    peg_forces,
+    seat_force,
+    seat_patch_moment,
+)
 from cosim.models.rider.init import initialise
 from cosim.models.rider.wobbling import wobble_law
 
@@ -76,6 +82,11 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
     fx, fy, fz, *_ = seat_force(ss, dr0[2] - ss.radius, dv0[2], tuple(dr0[:2]), tuple(dv0[:2]),
                                 body.seat_anchor, H)  # fmt: skip
     F[0] = (fx, fy, fz)
+    if fz > 0.0:  # the saddle's contact patch: a moment on the pelvis (saddle frame)
+        R0 = rel[0][4]
+        T[0] = Rp[0].T @ seat_patch_moment(Rp[0], R0, body.seat_neutral,
+                                           R0 @ d.v[rm.contact_joint[0]].angular - wp[0],
+                                           fz, ss)  # fmt: skip
     Re = np.array([Rp[k].T @ rel[k][4] @ body.R_off[k - 1].T for k in (1, 2)])
     fg, tg = grip_forces(body.params.grip, np.array([rel[k][1] for k in (1, 2)]),
                          np.array([rel[k][2] for k in (1, 2)]), Re,
@@ -117,10 +128,17 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
             "port_F": np.array(port_F), "port_T": np.array(port_T)}  # fmt: skip
 
 
+def _substep(body: RiderBody) -> None:
+    """One internal step of H (``RiderBody.step`` may split H when the shaken wobbling
+    masses harden: ``kernels.wobble_step_ratio``), reactions into port_F, port_T."""
+    body._advance(body._acceleration(H), H)
+    body.port_F, body.port_T = body._react[:, :3].copy(), body._react[:, 3:].copy()
+
+
 def test_step_equals_the_per_contact_evaluation(riding) -> None:
     body, ports = copy.deepcopy(riding)
     ref = _reference(body, ports)
-    body.step(H)  # one sub-step: its reactions are those of this state
+    _substep(body)  # its reactions are those of this state
     for j, w in ref["fext"]:
         np.testing.assert_allclose(body.fext[j].vector, w, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(body.tau, ref["tau"], rtol=1e-9, atol=1e-9)
@@ -136,7 +154,7 @@ def test_saturated_pid_equals_the_actuator_law(riding) -> None:
     body.act.set_value[body.defined_modes == DEFINED] += 1.5  # beyond every torque limit
     body.act.integ[body.defined_modes == DEFINED] += 3.0
     ref = _reference(body, ports)
-    body.step(H)
+    _substep(body)
     assert np.abs(ref["act_tau"]).max() == pytest.approx(60.0)  # the shoulder limit
     np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(body.act.integ, ref["integ"], rtol=1e-12, atol=1e-15)
@@ -146,14 +164,14 @@ def test_set_values_and_torque_mode_changed_between_steps(riding) -> None:
     """A step after the set values moved (and one DOF switched to torque input) equals
     the per-contact evaluation of its own state: nothing of the last step is reused."""
     body, ports = copy.deepcopy(riding)
-    body.step(H)
+    _substep(body)
     body.act.set_value[body.defined_modes == DEFINED] -= 0.2
     modes = body.act.mode.copy()
     modes[body.rm.dof_names.index("knee_left_y")] = TORQUE
     body.act.set_modes(modes)
     body.act.torque_in[:] = 7.0
     ref = _reference(body, ports)
-    body.step(H)
+    _substep(body)
     np.testing.assert_allclose(body.tau, ref["tau"], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
     assert body.joint_torques[body.rm.dof_names.index("knee_left_y")] == 7.0

@@ -65,6 +65,7 @@ def _growth(body, h, duration):
 
     b = copy.deepcopy(body)
     b.h_stable, b.h_max = None, h
+    b.wobble_adaptive = False  # the fixed-step scheme at h
     v = b.v.copy()
     v[b.rm.dof_v] += 1e-3  # a small kick into every joint
     b.v = v
@@ -82,6 +83,21 @@ def test_nonlinear_body_stable_inside_and_divergent_outside_the_limit(light_weak
     exact = stability.exact_limit(light_weak)
     assert _growth(light_weak, 0.95 * exact, 1.0) < 1.5
     assert _growth(light_weak, 1.2 * exact, 1.0) > 10.0
+
+
+def test_adaptive_step_bounds_the_divergence_outside_the_limit(light_weak):
+    """At 1.2 x the limit the diverging wobbling masses harden and the step follows them
+    (``wobble_step_ratio``): the growth stays bounded (a second view of the same limit)."""
+    import copy
+
+    b = copy.deepcopy(light_weak)
+    h = 1.2 * stability.exact_limit(light_weak)
+    b.h_stable, b.h_max = None, h
+    b.v[b.rm.dof_v] += 1e-3
+    for _ in range(int(1.0 / h)):
+        F, _ = b.step(h, PORTS)
+    assert np.isfinite(F).all()
+    assert b.state_reason(1.0) is None
 
 
 def test_female_160_55_sits_10_s_at_a_10_ms_step():

@@ -81,24 +81,29 @@ def test_arm_torques_do_the_grip_forces_virtual_work(seated):
         assert power_torques == pytest.approx(power_forces, rel=1e-5)
 
 
-def test_rider_pushes_the_grips_with_the_couple(seated):
-    """On fixed ports, 1 s after a 10 N m steering torque: the moment of the rider's
-    added grip forces and torques about the axis through the grips' midpoint is the
-    commanded torque within 30 % (measured 7.6 N m of 10: the arm PIDs' integrators,
-    whose set values stay where they were, take up part of it, and the body's
-    compliance and the shift of its weight the rest)."""
-    import copy
+@pytest.mark.parametrize("integral_time", [0.5, 1e3])
+def test_rider_pushes_the_grips_with_the_couple(integral_time):
+    """On fixed ports, 1 s after a 10 N m steering torque, the felt torque (the moment
+    of the rider's added grip wrenches about the axis through the grips' midpoint) is
+    60-80 % of the command: the couple's reaction turns the trunk and the arm posture
+    impedance about the held set values pushes back (measured 7.0 N m with the PIDs'
+    integrators, T_i 0.5 s, 7.2 N m with the arms as a PD impedance, T_i 1e3 s, as in
+    the torque-steered rides: within the second the integrators take little more)."""
+    import dataclasses
 
-    body = copy.deepcopy(seated)
+    params = dataclasses.replace(load_params(), integral_time=integral_time)
+    body = RiderBody("male", 1.78, 78.0, 1.0, params=params, h_max=0.01)
+    initialise(body, PORTS)
     for _ in range(50):
         body.step(0.01, PORTS)
     W0 = body.port_W.copy()
     body.steer_torque = 10.0
     for _ in range(100):
         body.step(0.01, PORTS)
-    dW = body.port_W - W0
-    felt = felt_torque(PORTS.r[1:3], dW[1:3], steer_axis_local(CASTER))
-    assert 0.7 * 10.0 < felt < 1.1 * 10.0
+    felt = felt_torque(PORTS.r[1:3], body.port_W[1:3] - W0[1:3], steer_axis_local(CASTER))
+    assert 0.6 * 10.0 < felt < 0.8 * 10.0
+    assert body.steer_felt == pytest.approx(
+        felt_torque(PORTS.r[1:3], body.port_W[1:3], steer_axis_local(CASTER)))
 
 
 def test_felt_torque_of_a_couple_is_its_torque_and_a_net_force_adds_its_moment():

@@ -37,7 +37,8 @@ def _free_vibration(rm, seg: str, axis: int, amp: float, h: float, t_end: float)
     row = {f: getattr(law, f)[k : k + 1] for f in ("k_c", "k_cnl", "k_d", "k_dnl", "kr_c",
                                                     "kr_cnl", "kr_d", "kr_dnl")}  # fmt: skip
     one = type(law)(**row, se_ct=law.se_ct, se_dt=law.se_dt, se_cr=law.se_cr,
-                    se_dr=law.se_dr, area=law.area[k : k + 1])  # fmt: skip
+                    se_dr=law.se_dr, area=law.area[k : k + 1],
+                    mass6=law.mass6[k : k + 1])  # fmt: skip
     dx = np.zeros(6)
     dx[axis] = amp
     q = pin.integrate(m, pin.neutral(m), dx)

@@ -34,12 +34,18 @@ import pinocchio as pin
 
 from cosim.models.mbs.batched import (
     buffer_view,
+    quat_wxyz_to_matrix,
     quat_xyzw_to_matrix,
     rotvec_to_matrix,
 )
 from cosim.models.rider.actuators import DEFINED, TORQUE, ActuatorParams, JointActuators
 from cosim.models.rider.anthropometry import anthropometry
-from cosim.models.rider.contacts import SEAT_FIELDS, gibbs_from_matrix, law_vector
+from cosim.models.rider.contacts import (
+    SEAT_FIELDS,
+    gibbs_from_matrix,
+    law_vector,
+    seat_patch_moment,
+)
 from cosim.models.rider.kernels import (
     constant_views,
     euler_advance,
@@ -200,6 +206,13 @@ class RiderBody:
         #: step (``steering.felt_torque``; steering by torque)
         self.steer_felt = 0.0
         self._steer_axis_world = np.zeros(3)
+        #: the internal step also follows the hardening wobbling masses (``step``)
+        self.wobble_adaptive = True
+        #: the pelvis orientation in the saddle frame when seated in the riding posture
+        #: (``init.place_in_posture``; None: taken at the first seated evaluation)
+        self.seat_neutral: np.ndarray | None = None
+        self._patch = self.params.seat.patch_half_width > 0 or (
+            self.params.seat.patch_half_length > 0)
         #: (3,) the steering axis in the grip port frames (``steering.steer_axis_local``)
         self.steer_axis = np.array([-math.sin(0.4538), 0.0, math.cos(0.4538)])
         names = self.rm.dof_names
@@ -389,7 +402,24 @@ class RiderBody:
             self.R_off, h, self._layout, self._consts, self._work, act.mode, act.set_value,
             act.q0, act.torque_in, act.bias, self.disturbance, act.integ, act.tau,
         )  # fmt: skip
+        if self.seat_penetration > 0.0 and self._patch:
+            self._seat_patch()
         return pin.aba(m, d, q, v, self.tau, self.fext)
+
+    def _seat_patch(self) -> None:
+        """Add the saddle contact patch's moment (``contacts.seat_patch_moment``) to the
+        pelvis' external wrench and its opposite to the saddle port's reaction."""
+        j = self.rm.contact_joint[0]
+        Rp = self._oM[j, :9].reshape(3, 3).T
+        P = self._ports[0]
+        Rs = quat_wxyz_to_matrix(P[None, 3:7] / np.linalg.norm(P[3:7]))[0]
+        if self.seat_neutral is None:
+            self.seat_neutral = Rs.T @ Rp
+        N = max(0.0, -float(Rs[:, 2] @ self._react[0, :3]))
+        M = seat_patch_moment(Rs, Rp, self.seat_neutral, Rp @ self._vJ[j, 3:6] - P[10:13],
+                              N, self.seat)  # fmt: skip
+        self._fJ[j, 3:6] += Rp.T @ M
+        self._react[0, 3:6] -= M
 
     def _update_law(self, h: float) -> None:
         """Actuator gains of the kernel and the armature h D on the joint and wobbler
@@ -437,9 +467,10 @@ class RiderBody:
         elif self.act.bias[self._arm_all].any():
             self.act.bias[self._arm_all] = 0.0
         n = max(1, math.ceil(dt / self.h_internal_max - 1e-9))
-        law = self.rm.wob_law
-        r = wobble_step_ratio(self.q, self.v, self.rm.wob_q, self.rm.wob_v, self._wob_coef,
-                              self._wob_exp, law.mass6)  # fmt: skip
+        r = 1.0
+        if self.wobble_adaptive:
+            r = wobble_step_ratio(self.q, self.v, self.rm.wob_q, self.rm.wob_v,
+                                  self._wob_coef, self._wob_exp, self.rm.wob_law.mass6)
         if r < 1.0:  # the hardening wobbling masses want a smaller step (their limit)
             n = max(n, math.ceil(dt / (self.h_internal_max * r) - 1e-9))
         h = dt / n

@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 
 from cosim.models.mbs.jit import njit
 from cosim.models.rider.params import GripSpec, PegSpec, SeatSpec
@@ -198,3 +199,22 @@ def seat_law(
         ax = ax + step * ex * c_t / el
         ay = ay + step * ey * c_t / el
     return fx, fy, N, pen, ax, ay
+
+
+def seat_patch_moment(R_saddle: np.ndarray, R_pelvis: np.ndarray, R_neutral: np.ndarray,
+                      w_rel: np.ndarray, N: float, seat: SeatSpec) -> np.ndarray:
+    """N m, world: the moment the saddle's contact patch puts on the pelvis (the rider's
+    on the motorcycle is its opposite). R_saddle, R_pelvis: saddle port and pelvis
+    orientations (world); R_neutral: the pelvis in the saddle frame when seated in the
+    riding posture; w_rel (rad/s, world): the pelvis' angular velocity minus the
+    saddle's; N (N): the seat's normal force. About the saddle's x (roll) and y (pitch):
+    -(C_z e + D_z e') b^2 with e the rotation vector of the pelvis from its neutral
+    seating (saddle frame) and b the patch half-width (x) or half-length (y), each
+    limited to N b; none about the normal."""
+    e = pin.log3(R_saddle.T @ R_pelvis @ R_neutral.T)
+    de = R_saddle.T @ w_rel
+    b = np.array([seat.patch_half_width, seat.patch_half_length])
+    m = -(seat.C_z * e[:2] + seat.D_z * de[:2]) * b * b
+    lim = N * b
+    m = np.minimum(np.maximum(m, -lim), lim)
+    return R_saddle[:, 0] * m[0] + R_saddle[:, 1] * m[1]

@@ -129,6 +129,7 @@ def place_in_posture(body: RiderBody, ports: PortKinematics) -> dict[str, float]
         pf = M.translation + M.rotation @ rm.foot_point[k]
         body.peg_anchor[k] = (Rp[3 + k].T @ (pf - ports.r[3 + k]))[:2]
     Mp = d.oMi[rm.seg_joint["pelvis"]]
+    body.seat_neutral = Rp[0].T @ Mp.rotation
     low = Mp.translation + Mp.rotation @ rm.seat_centre - prm.seat.radius * Rp[0][:, 2]
     sa = Rp[0].T @ (low - ports.r[0])
     body.seat_anchor = (float(sa[0]), float(sa[1]))

@@ -56,6 +56,10 @@ class SeatSpec:
     v_reg: float  #: m/s
     C_t: float  #: N/m, tangential bristle stiffness
     D_t: float  #: N s/m, tangential bristle damping
+    #: m, half-extents of the buttocks' contact patch (fore-aft, lateral): roll and pitch
+    #: resistance of the pelvis on the saddle (``contacts.seat_patch_moment``); 0: none
+    patch_half_length: float = 0.0
+    patch_half_width: float = 0.0
 
 
 @dataclass(frozen=True)

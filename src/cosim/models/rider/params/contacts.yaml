@@ -35,6 +35,15 @@ seat:
   # velocity-regularised law has (viscous near zero slip).
   C_t: 20000.0            # N/m
   D_t: 500.0              # N s/m
+  # The buttocks rest on a patch, not a point: the normal stiffness and damping spread
+  # over it resist the pelvis' roll and pitch relative to the saddle with C_z b^2, D_z b^2
+  # (b the patch half-extent about that axis: two supports at +-b carrying C_z / 2 each),
+  # limited to N b (the pressure cannot pull: the pelvis then tips onto the patch edge).
+  # Lateral: the ischial tuberosities, 0.10-0.14 m apart in adults (intertuberous
+  # distance; assumption from the range used in saddle fitting); fore-aft: the
+  # tuberosities to the thighs on the saddle nose, assumption.
+  patch_half_width: 0.06  # m (about x: roll, C_z b^2 = 180 N m/rad at strength 1)
+  patch_half_length: 0.10 # m (about y: pitch, 500 N m/rad)
 
 # Footpegs: the ball of the foot on the peg top. Normal (port z) one-sided spring-damper
 # (shoe sole and peg rubber: assumption 30 kN/m, 300 N s/m); tangential x, y: linear
