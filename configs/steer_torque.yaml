@@ -8,9 +8,16 @@
 #   cosim run configs/steer_torque.yaml --set speed=40 \
 #     --set 'road.track="{segments: [{type: straight, length: 3000}], speed: 40}"'
 # (the track parameter is a String: the inline YAML in quotes)
+# The arms are a PD impedance about the posture on the turned bars (PID integral time
+# 1e3 s instead of 0.5 s, holding torques preloaded): integrators that restore the arm
+# angles would take up any steady steering torque within seconds (the torque a turn
+# needs is held by the arms); with them the 10 m/s straight kept a +-1-6 deg roll
+# oscillation and the 40 m/s turn a 6 s lateral one (docs/road_and_control.md).
 extends: ride_base.yaml
 description: coupled ride steered by torque (base)
 fmus:
+  rider:
+    parameters: {integral_time: 1000.0}
   controller:
     parameters:
       steer_torque_mode: 1.0

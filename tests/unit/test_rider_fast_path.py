@@ -18,7 +18,13 @@ from cosim.models.mbs.batched import (
 )
 from cosim.models.rider.actuators import DEFINED, TORQUE
 from cosim.models.rider.body import PortKinematics, RiderBody
-from cosim.models.rider.contacts import gibbs_from_matrix, grip_forces, peg_forces, seat_force
+from cosim.models.rider.contacts import (
+    gibbs_from_matrix,
+    grip_forces,
+    peg_forces,
+    seat_force,
+    seat_patch_moment,
+)
 from cosim.models.rider.init import initialise
 from cosim.models.rider.wobbling import wobble_law
 
@@ -79,6 +85,11 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
     fx, fy, fz, *_ = seat_force(ss, dr0[2] - ss.radius, dv0[2], tuple(dr0[:2]), tuple(dv0[:2]),
                                 body.seat_anchor, H)  # fmt: skip
     F[0] = (fx, fy, fz)
+    if fz > 0.0:  # the saddle's contact patch: a moment on the pelvis (saddle frame)
+        R0 = rel[0][4]
+        T[0] = Rp[0].T @ seat_patch_moment(Rp[0], R0, body.seat_neutral,
+                                           R0 @ d.v[rm.contact_joint[0]].angular - wp[0],
+                                           fz, ss)  # fmt: skip
     Re = np.array([Rp[k].T @ rel[k][4] @ body.R_off[k - 1].T for k in (1, 2)])
     fg, tg = grip_forces(body.params.grip, np.array([rel[k][1] for k in (1, 2)]),
                          np.array([rel[k][2] for k in (1, 2)]), Re,
@@ -157,7 +168,7 @@ def test_set_values_and_torque_mode_changed_between_steps(riding) -> None:
     """A step after the set values moved (and one DOF switched to torque input) equals
     the per-contact evaluation of its own state: nothing of the last step is reused."""
     body, ports = copy.deepcopy(riding)
-    body.step(H)
+    _first_substep(body)
     body.act.set_value[body.defined_modes == DEFINED] -= 0.2
     modes = body.act.mode.copy()
     modes[body.rm.dof_names.index("knee_left_y")] = TORQUE

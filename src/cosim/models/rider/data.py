@@ -41,10 +41,20 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from cosim.models.mbs.batched import buffer_view, quat_xyzw_to_matrix, rotvec_to_matrix
+from cosim.models.mbs.batched import (
+    buffer_view,
+    quat_wxyz_to_matrix,
+    quat_xyzw_to_matrix,
+    rotvec_to_matrix,
+)
 from cosim.models.mbs.blas import one_thread
 from cosim.models.rider.actuators import TORQUE, JointActuators
-from cosim.models.rider.contacts import SEAT_FIELDS, gibbs_from_matrix, law_vector
+from cosim.models.rider.contacts import (
+    SEAT_FIELDS,
+    gibbs_from_matrix,
+    law_vector,
+    seat_patch_moment,
+)
 from cosim.models.rider.kernels import (
     C_GAINS,
     body_outputs,
@@ -115,7 +125,7 @@ _VIEWS = ("_oM", "_liR", "_vJ", "_aJ", "_fJ", "_anchors", "_anchors_new", "_reac
 #: quantity the next step reads
 STATE_ARRAYS = ("q", "v", "a", "integ", "set_value", "q0", "torque_in", "mode", "R_off",
                 "anchors", "ports", "disturbance", "port_W", "steer_axis",
-                "_steer_axis_world")
+                "_steer_axis_world", "seat_neutral")
 
 
 class RiderData:
@@ -144,6 +154,11 @@ class RiderData:
         for _ in range(m.njoints):
             self.fext.append(pin.Force.Zero())
         self.R_off = np.tile(np.eye(3), (2, 1, 1))  #: hand orientation in the grip frames
+        #: the pelvis orientation in the saddle frame when seated in the riding posture
+        #: (``init.place_in_posture``; the identity until then)
+        self.seat_neutral = np.eye(3)
+        #: the internal step also follows the hardening wobbling masses (``step``)
+        self.wobble_adaptive = True
         self.port_F = np.zeros((5, 3))  #: N, force on the motorcycle at each port, world
         self.port_T = np.zeros((5, 3))  #: N m, torque on the motorcycle at each port, world
         self.port_W = np.zeros((5, 6))  #: [port_F, port_T] per port
@@ -276,6 +291,7 @@ def set_state(model: RiderModel, d: RiderData, state: dict) -> None:
     act.integ, act.set_value, act.q0, act.torque_in = (arr(k) for k in (
         "integ", "set_value", "q0", "torque_in"))
     d.R_off[:] = arr("R_off")
+    d.seat_neutral = arr("seat_neutral")
     d._anchors[:] = arr("anchors")
     d._ports[:] = arr("ports")
     d.disturbance = arr("disturbance")
@@ -387,7 +403,22 @@ def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) 
         model.layout, d._consts, d._work, act.mode, act.set_value, act.q0, act.torque_in,
         act.bias, d.disturbance, act.integ, act.tau,
     )  # fmt: skip
+    if d.seat_penetration > 0.0 and model.seat_patch:
+        seat_patch(model, d)
     return pin.aba(m, pd, q, v, d.tau, d.fext)
+
+
+def seat_patch(model: RiderModel, d: RiderData) -> None:
+    """Add the saddle contact patch's moment (``contacts.seat_patch_moment``) to the
+    pelvis' external wrench and its opposite to the saddle port's reaction."""
+    j = model.contact_joint[0]
+    Rp = d._oM[j, :9].reshape(3, 3).T
+    P = d._ports[0]
+    Rs = quat_wxyz_to_matrix(P[None, 3:7] / np.linalg.norm(P[3:7]))[0]
+    N = max(0.0, -float(Rs[:, 2] @ d._react[0, :3]))
+    M = seat_patch_moment(Rs, Rp, d.seat_neutral, Rp @ d._vJ[j, 3:6] - P[10:13], N, d.seat)
+    d._fJ[j, 3:6] += Rp.T @ M
+    d._react[0, 3:6] -= M
 
 
 def advance(model: RiderModel, d: RiderData, a: np.ndarray, h: float) -> None:
@@ -430,8 +461,10 @@ def step(model: RiderModel, d: RiderData, dt: float,
     elif d.act.bias[model.arm_all].any():
         d.act.bias[model.arm_all] = 0.0
     n = max(1, math.ceil(dt / d.h_internal_max - 1e-9))
-    r = wobble_step_ratio(d.q, d.v, model.wob_q, model.wob_v, d._wob_coef, d._wob_exp,
-                          model.wob_law.mass6)
+    r = 1.0
+    if d.wobble_adaptive:
+        r = wobble_step_ratio(d.q, d.v, model.wob_q, model.wob_v, d._wob_coef, d._wob_exp,
+                              model.wob_law.mass6)
     if r < 1.0:  # the hardening wobbling masses want a smaller step (their limit)
         n = max(n, math.ceil(dt / (d.h_internal_max * r) - 1e-9))
     h = dt / n
