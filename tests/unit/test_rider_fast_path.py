@@ -18,11 +18,20 @@ from cosim.models.mbs.batched import (
 )
 from cosim.models.rider.actuators import DEFINED, TORQUE
 from cosim.models.rider.body import PortKinematics, RiderBody
-from cosim.models.rider.contacts import gibbs_from_matrix, grip_forces, peg_forces, seat_force
+from cosim.models.rider.contacts import (
+    gibbs_from_matrix,
+    grip_forces,
+    peg_forces,
+    seat_force,
+    seat_patch_moment,
+)
 from cosim.models.rider.init import initialise
 from cosim.models.rider.wobbling import wobble_law
 
 H = 1e-3
+#: the data's views into its work and constant arrays
+PACKED = ("_anchors", "_anchors_new", "_react", "_pts_local", "_seat_p", "_grip_p",
+          "_peg_p", "_wob_exp", "_gains", "_wob_coef")
 
 
 def _moving_ports(rest: PortKinematics, rng: np.random.Generator) -> PortKinematics:
@@ -76,6 +85,11 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
     fx, fy, fz, *_ = seat_force(ss, dr0[2] - ss.radius, dv0[2], tuple(dr0[:2]), tuple(dv0[:2]),
                                 body.seat_anchor, H)  # fmt: skip
     F[0] = (fx, fy, fz)
+    if fz > 0.0:  # the saddle's contact patch: a moment on the pelvis (saddle frame)
+        R0 = rel[0][4]
+        T[0] = Rp[0].T @ seat_patch_moment(Rp[0], R0, body.seat_neutral,
+                                           R0 @ d.v[rm.contact_joint[0]].angular - wp[0],
+                                           fz, ss)  # fmt: skip
     Re = np.array([Rp[k].T @ rel[k][4] @ body.R_off[k - 1].T for k in (1, 2)])
     fg, tg = grip_forces(body.params.grip, np.array([rel[k][1] for k in (1, 2)]),
                          np.array([rel[k][2] for k in (1, 2)]), Re,
@@ -101,7 +115,7 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
     Rq = quat_xyzw_to_matrix(q[rm.sph_q])
     Rr = rotvec_to_matrix(ref[rm.sph_dof])
     e[rm.sph_dof] = -gibbs_from_matrix(Rr.transpose(0, 2, 1) @ Rq)
-    act.bias[body._lumbus] = body.disturbance
+    act.bias[body.rm.lumbus] = body.disturbance
     tau_joint = act.torques(e, v[rm.dof_v], H)
     # wobbling masses: eq. 1 on the Gibbs vector, velocity into the bone frame
     qw, vw = q[rm.wob_q], v[rm.wob_v]
@@ -117,17 +131,25 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
             "port_F": np.array(port_F), "port_T": np.array(port_T)}  # fmt: skip
 
 
+def _first_substep(body: RiderBody) -> tuple[np.ndarray, np.ndarray]:
+    """The first internal step of ``body.step(H)`` (the wobbling masses' step ratio may
+    split H into several): its port reactions (F, T) are those of the state it starts
+    from."""
+    body._advance(body._acceleration(H), H)
+    return body._react[:, :3].copy(), body._react[:, 3:].copy()
+
+
 def test_step_equals_the_per_contact_evaluation(riding) -> None:
     body, ports = copy.deepcopy(riding)
     ref = _reference(body, ports)
-    body.step(H)  # one sub-step: its reactions are those of this state
+    port_F, port_T = _first_substep(body)
     for j, w in ref["fext"]:
         np.testing.assert_allclose(body.fext[j].vector, w, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(body.tau, ref["tau"], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(body.act.integ, ref["integ"], rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(body.port_F, ref["port_F"], rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(body.port_T, ref["port_T"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(port_F, ref["port_F"], rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(port_T, ref["port_T"], rtol=1e-9, atol=1e-9)
     assert np.abs(ref["port_F"]).max() > 10.0  # loaded contacts, not a trivial agreement
 
 
@@ -136,7 +158,7 @@ def test_saturated_pid_equals_the_actuator_law(riding) -> None:
     body.act.set_value[body.defined_modes == DEFINED] += 1.5  # beyond every torque limit
     body.act.integ[body.defined_modes == DEFINED] += 3.0
     ref = _reference(body, ports)
-    body.step(H)
+    _first_substep(body)
     assert np.abs(ref["act_tau"]).max() == pytest.approx(60.0)  # the shoulder limit
     np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(body.act.integ, ref["integ"], rtol=1e-12, atol=1e-15)
@@ -146,14 +168,14 @@ def test_set_values_and_torque_mode_changed_between_steps(riding) -> None:
     """A step after the set values moved (and one DOF switched to torque input) equals
     the per-contact evaluation of its own state: nothing of the last step is reused."""
     body, ports = copy.deepcopy(riding)
-    body.step(H)
+    _first_substep(body)
     body.act.set_value[body.defined_modes == DEFINED] -= 0.2
     modes = body.act.mode.copy()
     modes[body.rm.dof_names.index("knee_left_y")] = TORQUE
     body.act.set_modes(modes)
     body.act.torque_in[:] = 7.0
     ref = _reference(body, ports)
-    body.step(H)
+    _first_substep(body)
     np.testing.assert_allclose(body.tau, ref["tau"], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(body.joint_torques, ref["act_tau"], rtol=1e-9, atol=1e-12)
     assert body.joint_torques[body.rm.dof_names.index("knee_left_y")] == 7.0
@@ -230,7 +252,7 @@ def test_packed_arrays_are_rebound_in_a_copy(riding) -> None:
     constant arrays: a strength change of the copy reaches its kernel only."""
     body = riding[0]
     c = copy.deepcopy(body)
-    for name in RiderBody._PACKED:
+    for name in PACKED:
         base = c._work if name in ("_anchors", "_anchors_new", "_react") else c._consts
         assert np.shares_memory(getattr(c, name), base), name
         assert not np.shares_memory(getattr(c, name), body._consts), name
@@ -240,3 +262,25 @@ def test_packed_arrays_are_rebound_in_a_copy(riding) -> None:
     assert c._seat_p[1] == pytest.approx(k * seat_cz) and body._seat_p[1] == seat_cz
     c.peg_anchor = [[0.01, 0.02], [0.03, 0.04]]
     assert c._work[2:6].tolist() == [0.01, 0.02, 0.03, 0.04]
+
+
+def test_output_kernel_equals_pinocchios_frame_accelerations(riding) -> None:
+    """``data.output_values`` (compiled, one kernel for the body and comfort groups)
+    against ``data.outputs`` and ``comfort.seat_pelvis_acceleration`` (Pinocchio's
+    frame accelerations and centre of mass) with the saddle turned."""
+    from cosim.models.rider import data as rd
+    from cosim.models.rider.comfort import seat_pelvis_acceleration
+
+    body = copy.deepcopy(riding[0])
+    turn = pin.Quaternion(pin.exp3(np.array([0.1, -0.2, 0.3])))
+    body._ports[0, 3:7] = [turn.w, turn.x, turn.y, turn.z]
+    o = rd.outputs(body.rm, body.rider_data)
+    ref = np.concatenate([o["pelvis_a"], o["head_a"], o["com"],
+                          seat_pelvis_acceleration(body)])
+    out = np.empty(15)
+    rd.output_values(body.rm, body.rider_data, out)
+    assert np.abs(ref[:3]).max() > 0.1 and np.abs(ref[9:]).max() > 0.1  # moving
+    for k in range(5):  # per quantity, to rounding of its largest component
+        part = slice(3 * k, 3 * k + 3)
+        np.testing.assert_allclose(out[part], ref[part], rtol=0,
+                                   atol=1e-14 * max(1.0, np.abs(ref[part]).max()))

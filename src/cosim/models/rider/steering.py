@@ -38,11 +38,12 @@ def couple_forces(torque: float, axis: np.ndarray, r_left: np.ndarray, r_right: 
                   ) -> np.ndarray:  # fmt: skip
     """(3,) N, the force on the left grip (-that on the right) of the couple with
     moment ``torque`` (N m) about ``axis`` (unit, world); grip points r (m, world)."""
-    d = np.asarray(r_left, float) - np.asarray(r_right, float)
+    d = r_left - r_right if isinstance(r_left, np.ndarray) else (
+        np.asarray(r_left, float) - np.asarray(r_right, float))
     d_perp2 = float(d @ d - (axis @ d) ** 2)
     if d_perp2 <= 1e-12:
         return np.zeros(3)
-    return (torque / d_perp2) * np.cross(axis, d)
+    return (torque / d_perp2) * _cross(axis, d)
 
 
 def arm_torques(body, torque: float, axis: np.ndarray) -> np.ndarray:
@@ -57,10 +58,12 @@ def arm_torques(body, torque: float, axis: np.ndarray) -> np.ndarray:
     for k, side in enumerate(("left", "right")):
         j = rm.seg_joint[f"hand_{side}"]
         J = pin.getJointJacobian(m, d, j, pin.LOCAL_WORLD_ALIGNED)
-        r = d.oMi[j].rotation @ rm.hand_point[k]
-        S = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+        M = d.oMi[j]
+        r = M.rotation @ rm.hand_point[k]
+        r0, r1, r2 = r.tolist()
+        S = np.array([[0.0, -r2, r1], [r2, 0.0, -r0], [-r1, r0, 0.0]])
         jacs.append(J[:3] - S @ J[3:])
-        pts.append(d.oMi[j].translation + r)
+        pts.append(M.translation + r)
     F = couple_forces(torque, axis, pts[0], pts[1])
     g = jacs[0].T @ F - jacs[1].T @ F
     for side in ("left", "right"):
@@ -76,6 +79,13 @@ def felt_torque(grips: np.ndarray, wrenches: np.ndarray, axis: np.ndarray) -> fl
     world). Exact for the couple; a net force F gives an error of the axis' offset from
     the midpoint times F (a few cm: ~4 N m per 100 N)."""
     mid = 0.5 * (grips[0] + grips[1])
-    m = np.cross(grips[0] - mid, wrenches[0, :3]) + np.cross(grips[1] - mid, wrenches[1, :3])
+    m = _cross(grips[0] - mid, wrenches[0, :3]) + _cross(grips[1] - mid, wrenches[1, :3])
     return float(axis @ (m + wrenches[0, 3:] + wrenches[1, 3:]))
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """a x b of two 3-vectors: np.cross's products and differences (the same bits) in
+    floats, without its array overhead (the ride calls these at every step)."""
+    (a0, a1, a2), (b0, b1, b2) = a.tolist(), b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
