@@ -32,3 +32,8 @@ fmus:
       heading.kp: 0.9
       lateral.kp: 0.1
       lateral.ki: 0.02
+      # above 20 m/s (outer_speed_ref): the lateral loop x (20 / v)^1, the heading loop
+      # x (v / 20)^3.5 (the angle mode's x (20 / v)^3 and x (v / 20)^1.5 left the 40 m/s
+      # turn on R = 400 m oscillating laterally, r.m.s. 1.3 m; docs/road_and_control.md)
+      lateral_speed_exponent: 1.0
+      heading_speed_exponent: 3.5

@@ -204,8 +204,7 @@ GRID = [("female", 1.52, 50.0), ("female", 1.63, 62.0), ("female", 1.75, 80.0),
 #: (gender, stature, mass, strength) that fall on the circuit steered by torque
 #: (measured, docs/road_and_control.md): at strength 0.5 all but the 50 kg and 62 kg
 #: female riders, and the heaviest rider at strength 1
-FALLS = {("female", 1.75, 80.0, 0.5), ("male", 1.65, 60.0, 0.5), ("male", 1.78, 78.0, 0.5),
-         ("male", 1.90, 100.0, 0.5), ("male", 1.90, 100.0, 1.0)}
+FALLS = {("male", 1.90, 100.0, 0.5)}
 
 
 def rider_sets(gender: str, stature: float, mass: float, strength: float) -> tuple[str, ...]:
@@ -291,9 +290,7 @@ def test_weaker_rider_oscillates_more(grid_rides, gender, stature, mass):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("v", [pytest.param(10.0, marks=pytest.mark.xfail(
-    strict=True, reason="a +-1-6 deg roll oscillation of the cascade at 10 m/s")),
-    20.0, 30.0, 40.0, 50.0, 60.0])
+@pytest.mark.parametrize("v", [10.0, 20.0, 30.0, 40.0, 50.0, 60.0])
 def test_straight_recovers_3_deg_within_10_s(fmu_dir, tmp_path, v):
     """Straight steered by torque at 10-60 m/s from a 3 deg roll: back under 1 deg
     within 10 s, no fall."""
@@ -321,8 +318,6 @@ def test_hip_shake_at_60_m_s_recovered(fmu_dir, tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="lateral r.m.s. 2.3 m: the outer loops' high-speed "
-                                       "schedule is too soft to hold the turn (not solved)")
 def test_steady_turn_at_40_m_s_on_r_400(fmu_dir, tmp_path):
     """A 400 m radius turn held at 40 m/s: lateral r.m.s. < 0.3 m from 2 s after the
     turn-in; the steady roll that of the motorcycle-only steady turn (point mass 22.2

@@ -404,17 +404,20 @@ def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) 
         act.bias, d.disturbance, act.integ, act.tau,
     )  # fmt: skip
     if d.seat_penetration > 0.0 and model.seat_patch:
-        seat_patch(model, d)
+        seat_patch(model, d, s_ext)
     return pin.aba(m, pd, q, v, d.tau, d.fext)
 
 
-def seat_patch(model: RiderModel, d: RiderData) -> None:
+def seat_patch(model: RiderModel, d: RiderData, s_ext: float = 0.0) -> None:
     """Add the saddle contact patch's moment (``contacts.seat_patch_moment``) to the
-    pelvis' external wrench and its opposite to the saddle port's reaction."""
+    pelvis' external wrench and its opposite to the saddle port's reaction; the saddle
+    turned on by s_ext (s) at its angular velocity, as the port positions are moved."""
     j = model.contact_joint[0]
     Rp = d._oM[j, :9].reshape(3, 3).T
     P = d._ports[0]
     Rs = quat_wxyz_to_matrix(P[None, 3:7] / np.linalg.norm(P[3:7]))[0]
+    if s_ext:
+        Rs = pin.exp3(P[10:13] * s_ext) @ Rs
     N = max(0.0, -float(Rs[:, 2] @ d._react[0, :3]))
     M = seat_patch_moment(Rs, Rp, d.seat_neutral, Rp @ d._vJ[j, 3:6] - P[10:13], N, d.seat)
     d._fJ[j, 3:6] += Rp.T @ M
