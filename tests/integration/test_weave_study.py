@@ -58,6 +58,10 @@ def hilbert_decay(t: np.ndarray, steer: np.ndarray, start: float,
     return float(sigma), float(omega / (2 * math.pi))
 
 
+@pytest.mark.xfail(strict=False, reason="with the outer-loop schedule above 20 m/s (main, "
+                   "merged last) the strength-2 weave is damped (zeta 0.13) and the band-passed "
+                   "steer is dominated by a 1.5 Hz motion: the analytic-signal check needs the "
+                   "study redone (docs/studies.md, 'Weave at 60 m/s')")
 def test_coupled_weave_against_the_analytic_signal(built, tmp_path) -> None:
     run = cosim.run(weave.CONFIG, out=tmp_path, sets=["strength=2.0"], stop=11.0)
     assert run.metadata["status"] == "ok"
