@@ -58,10 +58,6 @@ def hilbert_decay(t: np.ndarray, steer: np.ndarray, start: float,
     return float(sigma), float(omega / (2 * math.pi))
 
 
-@pytest.mark.xfail(strict=False, reason="with the outer-loop schedule above 20 m/s (main, "
-                   "merged last) the strength-2 weave is damped (zeta 0.13) and the band-passed "
-                   "steer is dominated by a 1.5 Hz motion: the analytic-signal check needs the "
-                   "study redone (docs/studies.md, 'Weave at 60 m/s')")
 def test_coupled_weave_against_the_analytic_signal(built, tmp_path) -> None:
     run = cosim.run(weave.CONFIG, out=tmp_path, sets=["strength=2.0"], stop=11.0)
     assert run.metadata["status"] == "ok"
@@ -74,9 +70,6 @@ def test_coupled_weave_against_the_analytic_signal(built, tmp_path) -> None:
     assert found.era.damping_ratio > 0.0  # a strong rider: the shake decays
 
 
-@pytest.mark.xfail(strict=False, reason="with the torque-steered rides' outer-loop "
-                   "schedule above 20 m/s (main, merged last) this ride no longer falls "
-                   "within 15 s (docs/studies.md, 'Weave at 60 m/s', rerun on the newest main)")
 def test_a_fall_is_a_terminated_ride_with_a_growing_weave(built, tmp_path) -> None:
     run = cosim.run(weave.CONFIG, out=tmp_path, sets=["strength=0.5", "steering_damper=10"])
     assert run.metadata["status"] == "terminated"
