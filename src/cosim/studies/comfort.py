@@ -26,7 +26,6 @@ the tests.
 
 from __future__ import annotations
 
-import argparse
 import logging
 import sys
 from dataclasses import dataclass, field
@@ -37,6 +36,7 @@ import numpy as np
 import pandas as pd
 
 from cosim.analysis import iso2631
+from cosim.studies import save_figure, study_parser
 
 log = logging.getLogger(__name__)
 
@@ -174,10 +174,7 @@ def saddle_figure(tables: dict[str, pd.DataFrame], path: Path) -> Path:
             _heatmap(axes[row, col], table, column, f"{title}, {road}", unit)
     fig.suptitle("Ride comfort (ISO 2631-1) under saddle parameter variation, 30 s window "
                  "(Annex C: every value 'extremely uncomfortable', > 2 m/s^2)", fontsize=11)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def strength_figure(table: pd.DataFrame, path: Path) -> Path:
@@ -198,10 +195,7 @@ def strength_figure(table: pd.DataFrame, path: Path) -> Path:
     ax.set_title("Strength at the nominal saddle, class D, 20 m/s", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def window_figure(table: pd.DataFrame, path: Path) -> Path:
@@ -222,10 +216,7 @@ def window_figure(table: pd.DataFrame, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8)
     fig.suptitle("a_w over [2 s, 2 s + T], nominal saddle, class D, 20 m/s", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def write_table(table: pd.DataFrame, keys: list[str], path: Path) -> Path:
@@ -235,11 +226,7 @@ def write_table(table: pd.DataFrame, keys: list[str], path: Path) -> Path:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m cosim.studies.comfort",
-                                     description=__doc__.split("\n\n")[0])
-    parser.add_argument("--workers", type=int, default=None, help="local Dask workers")
-    parser.add_argument("--out", type=Path, default=ROOT / "results" / "studies")
-    parser.add_argument("--sweeps", type=Path, default=ROOT / "results" / "sweeps")
+    parser = study_parser("cosim.studies.comfort", __doc__, "studies")
     parser.add_argument("--small", action="store_true", help="the two-case test version")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")

@@ -31,7 +31,6 @@ that did not reach its end.
 
 from __future__ import annotations
 
-import argparse
 import json
 import logging
 import math
@@ -43,6 +42,7 @@ import numpy as np
 import pandas as pd
 
 from cosim.analysis import oscillation
+from cosim.studies import save_figure, study_parser
 
 log = logging.getLogger(__name__)
 
@@ -165,10 +165,7 @@ def figure(records: dict[tuple[str, float], pd.DataFrame], statuses: dict, colum
         ax.legend(fontsize=7)
     fig.suptitle(f"{label.split(' [')[0]} under variation of the rider's strength (male "
                  "1.78 m 78 kg, steered by torque)", fontsize=11)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 SUMMARY = (  # column, label, log scale
@@ -205,10 +202,7 @@ def summary_figure(table: pd.DataFrame, path: Path) -> Path:
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, title="x: falls / fails", title_fontsize=7)
     fig.suptitle("Roll oscillation after the turn-in against the rider's strength", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def _cell(value, digits: int) -> str:
@@ -284,11 +278,7 @@ def run_study(out: Path, sweeps: Path, workers: int | None = None,
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m cosim.studies.strength",
-                                     description=__doc__.split("\n\n")[0])
-    parser.add_argument("--workers", type=int, default=None, help="local Dask workers")
-    parser.add_argument("--out", type=Path, default=ROOT / "results" / "studies" / "strength")
-    parser.add_argument("--sweeps", type=Path, default=ROOT / "results" / "sweeps")
+    parser = study_parser("cosim.studies.strength", __doc__, "studies/strength")
     parser.add_argument("--fresh", action="store_true",
                         help="delete the sweeps' finished cases first (after a model change)")
     args = parser.parse_args(argv)

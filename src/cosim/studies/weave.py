@@ -29,7 +29,6 @@ rate and steer after the shake, per strength and machine) and ``OUT/weave_dampin
 
 from __future__ import annotations
 
-import argparse
 import logging
 import math
 import sys
@@ -41,6 +40,7 @@ import numpy as np
 import pandas as pd
 
 from cosim.analysis.modal_fit import Mode, dominant_mode, era, fit_damped_sinusoids
+from cosim.studies import save_figure, study_parser
 
 log = logging.getLogger(__name__)
 
@@ -285,10 +285,7 @@ def fig14(frame: pd.DataFrame, folders: dict[str, Path], path: Path) -> Path:
         axes[1, col].legend(fontsize=7, loc="upper right")
     fig.suptitle(f"Weave at {SPEED:g} m/s after a hip shake (lumbus torque, 60 N m, 0.4 s) "
                  "under variation of the rider's strength", fontsize=11)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def damping_figure(frame: pd.DataFrame, path: Path) -> Path:
@@ -320,18 +317,11 @@ def damping_figure(frame: pd.DataFrame, path: Path) -> Path:
     ax.set_title(f"Weave damping at {SPEED:g} m/s (x: the ride fell)", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path)
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m cosim.studies.weave",
-                                     description=__doc__.split("\n\n")[0])
-    parser.add_argument("--workers", type=int, default=None, help="local Dask workers")
-    parser.add_argument("--out", type=Path, default=ROOT / "results" / "studies" / "weave")
-    parser.add_argument("--sweeps", type=Path, default=ROOT / "results" / "sweeps")
+    parser = study_parser("cosim.studies.weave", __doc__, "studies/weave")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
     frame, folders = run_study(args.out, args.sweeps, args.workers)
