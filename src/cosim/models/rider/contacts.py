@@ -218,3 +218,65 @@ def seat_patch_moment(R_saddle: np.ndarray, R_pelvis: np.ndarray, R_neutral: np.
     lim = N * b
     m = np.minimum(np.maximum(m, -lim), lim)
     return R_saddle[:, 0] * m[0] + R_saddle[:, 1] * m[1]
+
+
+@njit
+def seat_patch_kernel(oM: np.ndarray, vJ: np.ndarray, port: np.ndarray, s_ext: float,
+                      neutral: np.ndarray, react: np.ndarray, fJ: np.ndarray,
+                      C_z: float, D_z: float, b_w: float, b_l: float) -> None:  # fmt: skip
+    """``seat_patch_moment`` compiled for the step: oM (12,) the pelvis placement
+    (R column by column, then t), vJ (6,) its spatial velocity (joint frame), port (13,)
+    the saddle port row (r, q wxyz, v, w; world), the saddle turned on by s_ext (s) at
+    its angular velocity; adds the moment to fJ (6,: the pelvis' external wrench, joint
+    frame) and its opposite to react (6,: the saddle port's reaction, world)."""
+    Rp = np.empty((3, 3))
+    for c in range(3):
+        for r in range(3):
+            Rp[r, c] = oM[3 * c + r]
+    qw, qx, qy, qz = port[3], port[4], port[5], port[6]
+    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
+    qw, qx, qy, qz = qw / n, qx / n, qy / n, qz / n
+    Rs = np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
+                   [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
+                   [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)]])
+    if s_ext != 0.0:
+        Rs = _exp3(port[10] * s_ext, port[11] * s_ext, port[12] * s_ext) @ Rs
+    N = -(Rs[0, 2] * react[0] + Rs[1, 2] * react[1] + Rs[2, 2] * react[2])
+    if N < 0.0:
+        N = 0.0
+    e = _log3(Rs.T @ Rp @ neutral.T)
+    w = Rp @ vJ[3:6]
+    dw = Rs.T @ (w - port[10:13])
+    m = np.zeros(3)
+    for a, b in ((0, b_w), (1, b_l)):
+        x = -(C_z * e[a] + D_z * dw[a]) * b * b
+        lim = N * b
+        m[a] = min(max(x, -lim), lim)
+    M = Rs @ m
+    t = Rp.T @ M
+    for a in range(3):
+        fJ[3 + a] += t[a]
+        react[3 + a] -= M[a]
+
+
+@njit
+def _exp3(x: float, y: float, z: float) -> np.ndarray:
+    """Rotation matrix of the rotation vector (x, y, z) (Rodrigues)."""
+    a = math.sqrt(x * x + y * y + z * z)
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    if a < 1e-12:
+        return np.eye(3) + K
+    s1 = math.sin(a) / a
+    c1 = (1.0 - math.cos(a)) / (a * a)
+    return np.eye(3) + s1 * K + c1 * (K @ K)
+
+
+@njit
+def _log3(R: np.ndarray) -> np.ndarray:
+    """Rotation vector of a rotation matrix (angle below pi)."""
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    c = min(1.0, max(-1.0, c))
+    a = math.acos(c)
+    v = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    f = 0.5 if a < 1e-8 else 0.5 * a / math.sin(a)
+    return f * v

@@ -43,7 +43,6 @@ import pinocchio as pin
 
 from cosim.models.mbs.batched import (
     buffer_view,
-    quat_wxyz_to_matrix,
     quat_xyzw_to_matrix,
     rotvec_to_matrix,
 )
@@ -53,7 +52,7 @@ from cosim.models.rider.contacts import (
     SEAT_FIELDS,
     gibbs_from_matrix,
     law_vector,
-    seat_patch_moment,
+    seat_patch_kernel,
 )
 from cosim.models.rider.kernels import (
     C_GAINS,
@@ -409,19 +408,15 @@ def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) 
 
 
 def seat_patch(model: RiderModel, d: RiderData, s_ext: float = 0.0) -> None:
-    """Add the saddle contact patch's moment (``contacts.seat_patch_moment``) to the
-    pelvis' external wrench and its opposite to the saddle port's reaction; the saddle
-    turned on by s_ext (s) at its angular velocity, as the port positions are moved."""
+    """Add the saddle contact patch's moment (``contacts.seat_patch_moment``, compiled:
+    ``contacts.seat_patch_kernel``) to the pelvis' external wrench and its opposite to
+    the saddle port's reaction; the saddle turned on by s_ext (s) at its angular
+    velocity, as the port positions are moved."""
     j = model.contact_joint[0]
-    Rp = d._oM[j, :9].reshape(3, 3).T
-    P = d._ports[0]
-    Rs = quat_wxyz_to_matrix(P[None, 3:7] / np.linalg.norm(P[3:7]))[0]
-    if s_ext:
-        Rs = pin.exp3(P[10:13] * s_ext) @ Rs
-    N = max(0.0, -float(Rs[:, 2] @ d._react[0, :3]))
-    M = seat_patch_moment(Rs, Rp, d.seat_neutral, Rp @ d._vJ[j, 3:6] - P[10:13], N, d.seat)
-    d._fJ[j, 3:6] += Rp.T @ M
-    d._react[0, 3:6] -= M
+    seat = d.seat
+    seat_patch_kernel(d._oM[j], d._vJ[j], d._ports[0], s_ext, d.seat_neutral, d._react[0],
+                      d._fJ[j], seat.C_z, seat.D_z, seat.patch_half_width,
+                      seat.patch_half_length)  # fmt: skip
 
 
 def advance(model: RiderModel, d: RiderData, a: np.ndarray, h: float) -> None:
