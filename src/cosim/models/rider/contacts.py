@@ -13,7 +13,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 
 from cosim.models.mbs.jit import njit
 from cosim.models.rider.params import GripSpec, PegSpec, SeatSpec
@@ -201,74 +200,38 @@ def seat_law(
     return fx, fy, N, pen, ax, ay
 
 
+
 def seat_patch_moment(R_saddle: np.ndarray, R_pelvis: np.ndarray, R_neutral: np.ndarray,
                       w_rel: np.ndarray, N: float, seat: SeatSpec) -> np.ndarray:
     """N m, world: the moment the saddle's contact patch puts on the pelvis (the rider's
-    on the motorcycle is its opposite). R_saddle, R_pelvis: saddle port and pelvis
-    orientations (world); R_neutral: the pelvis in the saddle frame when seated in the
-    riding posture; w_rel (rad/s, world): the pelvis' angular velocity minus the
+    on the motorcycle is its opposite): ``seat_patch_law`` with the seat spec's C_z,
+    D_z and patch half-extents."""
+    return seat_patch_law(np.ascontiguousarray(R_saddle, float),
+                          np.ascontiguousarray(R_pelvis, float),
+                          np.ascontiguousarray(R_neutral, float),
+                          np.ascontiguousarray(w_rel, float), float(N), seat.C_z, seat.D_z,
+                          seat.patch_half_width, seat.patch_half_length)  # fmt: skip
+
+
+@njit
+def seat_patch_law(Rs: np.ndarray, Rp: np.ndarray, neutral: np.ndarray, w_rel: np.ndarray,
+                   N: float, C_z: float, D_z: float, b_w: float, b_l: float) -> np.ndarray:
+    """N m, world: the saddle patch's moment on the pelvis. Rs, Rp: saddle port and
+    pelvis orientations (world); neutral: the pelvis in the saddle frame when seated in
+    the riding posture; w_rel (rad/s, world): the pelvis' angular velocity minus the
     saddle's; N (N): the seat's normal force. About the saddle's x (roll) and y (pitch):
     -(C_z e + D_z e') b^2 with e the rotation vector of the pelvis from its neutral
-    seating (saddle frame) and b the patch half-width (x) or half-length (y), each
-    limited to N b; none about the normal."""
-    e = pin.log3(R_saddle.T @ R_pelvis @ R_neutral.T)
-    de = R_saddle.T @ w_rel
-    b = np.array([seat.patch_half_width, seat.patch_half_length])
-    m = -(seat.C_z * e[:2] + seat.D_z * de[:2]) * b * b
-    lim = N * b
-    m = np.minimum(np.maximum(m, -lim), lim)
-    return R_saddle[:, 0] * m[0] + R_saddle[:, 1] * m[1]
-
-
-@njit
-def seat_patch_kernel(oM: np.ndarray, vJ: np.ndarray, port: np.ndarray, s_ext: float,
-                      neutral: np.ndarray, react: np.ndarray, fJ: np.ndarray,
-                      C_z: float, D_z: float, b_w: float, b_l: float) -> None:  # fmt: skip
-    """``seat_patch_moment`` compiled for the step: oM (12,) the pelvis placement
-    (R column by column, then t), vJ (6,) its spatial velocity (joint frame), port (13,)
-    the saddle port row (r, q wxyz, v, w; world), the saddle turned on by s_ext (s) at
-    its angular velocity; adds the moment to fJ (6,: the pelvis' external wrench, joint
-    frame) and its opposite to react (6,: the saddle port's reaction, world)."""
-    Rp = np.empty((3, 3))
-    for c in range(3):
-        for r in range(3):
-            Rp[r, c] = oM[3 * c + r]
-    qw, qx, qy, qz = port[3], port[4], port[5], port[6]
-    n = math.sqrt(qw * qw + qx * qx + qy * qy + qz * qz)
-    qw, qx, qy, qz = qw / n, qx / n, qy / n, qz / n
-    Rs = np.array([[1 - 2 * (qy * qy + qz * qz), 2 * (qx * qy - qz * qw), 2 * (qx * qz + qy * qw)],
-                   [2 * (qx * qy + qz * qw), 1 - 2 * (qx * qx + qz * qz), 2 * (qy * qz - qx * qw)],
-                   [2 * (qx * qz - qy * qw), 2 * (qy * qz + qx * qw), 1 - 2 * (qx * qx + qy * qy)]])
-    if s_ext != 0.0:
-        Rs = _exp3(port[10] * s_ext, port[11] * s_ext, port[12] * s_ext) @ Rs
-    N = -(Rs[0, 2] * react[0] + Rs[1, 2] * react[1] + Rs[2, 2] * react[2])
-    if N < 0.0:
-        N = 0.0
+    seating (saddle frame) and b the patch half-width b_w (x) or half-length b_l (y),
+    each limited to N b; none about the normal."""
     e = _log3(Rs.T @ Rp @ neutral.T)
-    w = Rp @ vJ[3:6]
-    dw = Rs.T @ (w - port[10:13])
+    de = Rs.T @ w_rel
     m = np.zeros(3)
-    for a, b in ((0, b_w), (1, b_l)):
-        x = -(C_z * e[a] + D_z * dw[a]) * b * b
+    for a in range(2):
+        b = b_w if a == 0 else b_l
+        x = -(C_z * e[a] + D_z * de[a]) * b * b
         lim = N * b
         m[a] = min(max(x, -lim), lim)
-    M = Rs @ m
-    t = Rp.T @ M
-    for a in range(3):
-        fJ[3 + a] += t[a]
-        react[3 + a] -= M[a]
-
-
-@njit
-def _exp3(x: float, y: float, z: float) -> np.ndarray:
-    """Rotation matrix of the rotation vector (x, y, z) (Rodrigues)."""
-    a = math.sqrt(x * x + y * y + z * z)
-    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
-    if a < 1e-12:
-        return np.eye(3) + K
-    s1 = math.sin(a) / a
-    c1 = (1.0 - math.cos(a)) / (a * a)
-    return np.eye(3) + s1 * K + c1 * (K @ K)
+    return Rs @ m
 
 
 @njit

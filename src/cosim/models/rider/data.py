@@ -52,7 +52,6 @@ from cosim.models.rider.contacts import (
     SEAT_FIELDS,
     gibbs_from_matrix,
     law_vector,
-    seat_patch_kernel,
 )
 from cosim.models.rider.kernels import (
     C_GAINS,
@@ -62,6 +61,7 @@ from cosim.models.rider.kernels import (
     evaluate,
     joint_angles,
     pack_constants,
+    seat_patch_kernel,
     wobble_step_ratio,
 )
 from cosim.models.rider.steering import arm_torques, felt_torque
@@ -409,7 +409,7 @@ def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) 
 
 def seat_patch(model: RiderModel, d: RiderData, s_ext: float = 0.0) -> None:
     """Add the saddle contact patch's moment (``contacts.seat_patch_moment``, compiled:
-    ``contacts.seat_patch_kernel``) to the pelvis' external wrench and its opposite to
+    ``kernels.seat_patch_kernel``) to the pelvis' external wrench and its opposite to
     the saddle port's reaction; the saddle turned on by s_ext (s) at its angular
     velocity, as the port positions are moved."""
     j = model.contact_joint[0]

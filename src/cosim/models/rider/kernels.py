@@ -25,7 +25,14 @@ from cosim.models.contract import PORTS
 from cosim.models.layout import Layout
 from cosim.models.mbs.jit import njit
 from cosim.models.rider.actuators import DEFINED, TORQUE
-from cosim.models.rider.contacts import GRIP_FIELDS, PEG_FIELDS, SEAT_FIELDS, peg_law, seat_law
+from cosim.models.rider.contacts import (
+    GRIP_FIELDS,
+    PEG_FIELDS,
+    SEAT_FIELDS,
+    peg_law,
+    seat_law,
+    seat_patch_law,
+)
 
 SEAT, HAND_LEFT, HAND_RIGHT, FOOT_LEFT, FOOT_RIGHT = range(5)  #: contact rows (= PORTS)
 
@@ -546,3 +553,40 @@ def _point_acceleration(v: np.ndarray, a: np.ndarray, px: float, py: float, pz: 
     out[0] = ax + wy * vz - wz * vy
     out[1] = ay + wz * vx - wx * vz
     out[2] = az + wx * vy - wy * vx
+
+
+@njit
+def seat_patch_kernel(oM: np.ndarray, vJ: np.ndarray, port: np.ndarray, s_ext: float,
+                      neutral: np.ndarray, react: np.ndarray, fJ: np.ndarray,
+                      C_z: float, D_z: float, b_w: float, b_l: float) -> None:  # fmt: skip
+    """The saddle patch (``contacts.seat_patch_law``) in the step: oM (12,) the pelvis
+    placement (R column by column, then t), vJ (6,) its spatial velocity (joint frame),
+    port (13,) the saddle port row (r, q wxyz, v, w; world), the saddle turned on by
+    s_ext (s) at its angular velocity; the normal force from react (6,: the saddle
+    port's reaction, world, the seat law's); adds the moment to fJ (6,: the pelvis'
+    external wrench, joint frame) and its opposite to react."""
+    Rp = np.empty((3, 3))
+    for c in range(3):
+        for r in range(3):
+            Rp[r, c] = oM[3 * c + r]
+    Rs = np.empty((3, 3))
+    _quat_to_matrix(port[3], port[4], port[5], port[6], Rs)
+    if s_ext != 0.0:
+        Rs = _exp3(port[10] * s_ext, port[11] * s_ext, port[12] * s_ext) @ Rs
+    N = -(Rs[0, 2] * react[0] + Rs[1, 2] * react[1] + Rs[2, 2] * react[2])
+    M = seat_patch_law(Rs, Rp, neutral, Rp @ vJ[3:6] - port[10:13], max(N, 0.0), C_z, D_z,
+                       b_w, b_l)  # fmt: skip
+    t = Rp.T @ M
+    for a in range(3):
+        fJ[3 + a] += t[a]
+        react[3 + a] -= M[a]
+
+
+@njit
+def _exp3(x: float, y: float, z: float) -> np.ndarray:
+    """Rotation matrix of the rotation vector (x, y, z) (Rodrigues)."""
+    a = math.sqrt(x * x + y * y + z * z)
+    K = np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+    if a < 1e-12:
+        return np.eye(3) + K
+    return np.eye(3) + (math.sin(a) / a) * K + ((1.0 - math.cos(a)) / (a * a)) * (K @ K)
