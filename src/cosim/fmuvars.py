@@ -31,8 +31,9 @@ What the base does with them:
   make the model's own arrays those buffers (a kernel then reads and writes them in
   place, nothing is copied in ``doStep``);
 * ``get_real``/``set_real`` resolve a list of value references once into a plan
-  (cached by the tuple of references, and the last list): a slice or ``itemgetter``
-  read of ``y``, one ``struct`` write of a run of inputs into ``u`` or an index list;
+  (cached by the tuple of references, and the last list): a slice or one ``take`` of
+  ``y``, one ``struct`` write per run of consecutive inputs into ``u`` (up to four
+  runs) or one indexed write;
   anything else (parameters) takes pythonfmu's generic path;
 * lazy groups (``update`` = a method name) are evaluated only when one of their outputs
   is read after a step (or, with ``depends``, after one of those inputs was set);
@@ -67,7 +68,6 @@ import math
 import re
 import struct
 import weakref
-from operator import itemgetter
 from typing import Any, ClassVar, NamedTuple
 from xml.etree.ElementTree import Element, SubElement
 
@@ -405,21 +405,32 @@ class FmuAdapter(Fmi2Slave):
                 mask |= 1 << g
         run = slice(ii[0], ii[0] + len(ii))
         if ii == list(range(run.start, run.stop)):  # a run (also any single output): a slice
-            def pick(out, run=run):
-                return out[run].tolist()
-        else:  # two or more scattered outputs
-            def pick(out, get=itemgetter(*ii)):
-                return list(get(out))
+            def pick(adapter, run=run):
+                return adapter._y_mv[run].tolist()
+        else:  # scattered outputs: one numpy gather
+            where = np.array(ii, dtype=np.intp)
+
+            def pick(adapter, idx=where):
+                return adapter.y.take(idx).tolist()
         return pick, mask
 
     def _set_plan(self, key: tuple):
+        """One run of inputs: (struct, byte offset); up to four runs: a list of
+        (struct, byte offset, first, end) of the values; else the input indices."""
         idx = self._vr_in
         if not key or any(vr not in idx for vr in key):
             return None
         ii = [idx[vr] for vr in key]
-        if ii == list(range(ii[0], ii[0] + len(ii))):
-            return struct.Struct(f"{len(ii)}d"), 8 * ii[0]
-        return ii
+        runs, first = [], 0
+        for k in range(1, len(ii) + 1):
+            if k == len(ii) or ii[k] != ii[k - 1] + 1:
+                runs.append((struct.Struct(f"{k - first}d"), 8 * ii[first], first, k))
+                first = k
+        if len(runs) == 1:
+            return runs[0][:2]
+        if len(runs) <= 4:
+            return runs
+        return np.array(ii, dtype=np.intp)
 
     def get_real(self, vrs):
         last, plan = self._get_last
@@ -439,7 +450,7 @@ class FmuAdapter(Fmi2Slave):
         pick, mask = plan
         if mask & self._stale:
             self._refresh(mask)
-        return pick(self._y_mv)
+        return pick(self)
 
     def set_real(self, vrs, values):
         last, plan = self._set_last
@@ -459,9 +470,15 @@ class FmuAdapter(Fmi2Slave):
             run, offset = plan
             run.pack_into(self._u_bytes, offset, *values)
         else:
-            u = self.u
-            for i, value in zip(plan, values, strict=True):
-                u[i] = value
+            n = plan[-1][3] if type(plan) is list else len(plan)
+            if len(values) != n:
+                raise ValueError(f"set_real: {n} value references, {len(values)} values")
+            if type(plan) is list:
+                into = self._u_bytes
+                for run, offset, first, end in plan:
+                    run.pack_into(into, offset, *values[first:end])
+            else:
+                self.u[plan] = values
         if self._watch_inputs:
             self._inputs_set()
 

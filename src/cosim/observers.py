@@ -17,12 +17,13 @@ treats that like an FMU failure.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 from tqdm import tqdm
 
-from cosim.bonds import BondMonitor
+from cosim.bonds import BondMonitor, bond_banks
 from cosim.errors import NonFiniteOutputError
 from cosim.master.coupling import Coupling, Node
 from cosim.results import Recorder
@@ -108,36 +109,40 @@ class BondObserver(Observer):
         self.reals = coupling.values["Real"]
         self.step = step
         self.monitors = [m for b in system.bonds if (m := BondMonitor.for_bond(b, coupling))]
+        self.banks = bond_banks(self.monitors)
 
     def started(self, time: float) -> None:
-        for mon in self.monitors:
-            mon.observe(self.reals, self.step)
+        for bank in self.banks:
+            bank.observe(self.reals, self.step)
 
     def stepped(self, steps: int, time: float) -> None:
-        for mon in self.monitors:
-            mon.observe(self.reals, self.step)
+        for bank in self.banks:
+            bank.observe(self.reals, self.step)
 
     def finished(self, steps: int, time: float, meta: dict[str, Any]) -> None:
+        for bank in self.banks:
+            bank.publish()
         meta["power_bonds"] = {mon.name: mon.summary() for mon in self.monitors}
 
 
 class FiniteGuard(Observer):
     """Stops the run at the first NaN or infinite Real output, naming the FMU that
     produced it: the first, in stepping order, whose own outputs are non-finite (an FMU
-    downstream sees the value only from the next communication point on)."""
+    downstream sees the value only from the next communication point on), and its first
+    non-finite output in the order the outputs were asked for."""
 
     def __init__(self, nodes: list[Node], coupling: Coupling):
         self.reals = coupling.values["Real"]
-        self.blocks = [(node.name, b.start, b.names) for node in nodes for b in node.outputs
-                       if b.kind == "Real"]
+        self.blocks = [(node.name, b.start, b.names, b.order) for node in nodes
+                       for b in node.outputs if b.kind == "Real"]
 
     def _check(self, time: float) -> None:
         if np.isfinite(self.reals).all():
             return
-        for name, start, names in self.blocks:
+        for name, start, names, order in self.blocks:
             values = self.reals[start:start + len(names)]
-            bad = np.flatnonzero(~np.isfinite(values))
-            if bad.size:
+            bad = [k for k in order if not math.isfinite(values[k])]
+            if bad:
                 raise NonFiniteOutputError(name, names[bad[0]], float(values[bad[0]]), time)
 
     def started(self, time: float) -> None:

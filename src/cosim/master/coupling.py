@@ -5,6 +5,11 @@ type (``Coupling.values[kind]``); each instance owns a slice of it, and its
 ``fmi2Get<kind>`` writes straight into that slice through a ctypes view (no copy).
 An instance's connected inputs are gathered from that vector with one ``np.take``
 per type and written with one ``fmi2Set<kind>``. Strings take a slow path.
+
+Each block lists its variables in value-reference order: an FMU that numbers its
+variables in declaration order (pythonfmu does) then receives runs of consecutive
+references, which its getters and setters serve as one slice (the order of the values
+in one call means nothing to FMI).
 """
 
 from __future__ import annotations
@@ -25,10 +30,13 @@ KINDS = ("Real", "Integer", "Boolean", "String")
 @dataclass
 class OutputBlock:
     kind: str
-    names: list[str]
+    names: list[str]  # in value-reference order
     refs: ctypes.Array
     values: ctypes.Array  # a view on the slice of Coupling.values[kind] (strings: own array)
     start: int  # offset of the slice
+    #: the slots of ``names`` in the order the outputs were asked for (connections first,
+    #: then the recorded ones): the order in which a problem with them is reported
+    order: list[int] = field(default_factory=list)
 
 
 @dataclass
@@ -85,10 +93,13 @@ class Coupling:
         self.index: dict[tuple[str, str], tuple[str, int]] = {}
         offset = dict.fromkeys(KINDS, 0)
         for node in nodes:
+            vr = {n: v.vr for n, v in node.fmu.info.variables.items()}
             for kind in KINDS:
-                names = wanted[node.name][kind]
-                if not names:
+                asked = wanted[node.name][kind]
+                if not asked:
                     continue
+                names = sorted(asked, key=vr.__getitem__)
+                slot = {n: i for i, n in enumerate(names)}
                 start = offset[kind]
                 if kind == "String":
                     values = (CTYPES[kind] * len(names))()
@@ -97,14 +108,15 @@ class Coupling:
                     values = (ctype * len(names)).from_buffer(
                         self.values[kind], start * ctypes.sizeof(ctype))
                 node.outputs.append(OutputBlock(kind, names, node.fmu.make_refs(names), values,
-                                                start))
+                                                start, [slot[n] for n in asked]))
                 for i, n in enumerate(names):
                     self.index[(node.name, n)] = (kind, start + i)
                 offset[kind] += len(names)
         for node in nodes:
             into = [lk for lk in links if lk.target == node.name]
             for kind in KINDS:
-                group = [lk for lk in into if lk.input.kind == kind]
+                group = sorted((lk for lk in into if lk.input.kind == kind),
+                               key=lambda lk: lk.input.vr)
                 if not group:
                     continue
                 names = [lk.input.name for lk in group]

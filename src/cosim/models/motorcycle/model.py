@@ -35,6 +35,7 @@ does the forward kinematics, ABA and the configuration update.
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from dataclasses import dataclass
@@ -266,6 +267,7 @@ class MotorcycleModel:
         #: the footpegs in the main frame as plain floats (the per-step fall check)
         self._peg_local = {n: tuple(float(c) for c in self.port_local[n])
                            for n in ("peg_left", "peg_right")}
+        self._peg_items = tuple(self._peg_local.items())
         #: the kernels' constants, see :mod:`.kernels`
         self.K = kn.model_constants(self, PORTS, STEER_PORTS)
         self._warm_up()
@@ -459,7 +461,7 @@ class MotorcycleModel:
             d.invalidate_kinematics()  # the last evaluation used the former anchor
 
     # falls --------------------------------------------------------------------------------
-    @property
+    @functools.cached_property
     def fall_roll(self) -> float:
         """rad: the roll beyond which the machine has fallen: the steady-turn lean the
         tyres' friction can carry, atan(mu) of the better tyre (point-mass steady turn,
@@ -472,23 +474,24 @@ class MotorcycleModel:
         """Why the simulation should end at time ``t`` (s), or None: the state (q, v,
         tyre deflections) not finite (naming the first bad coordinate); the main frame's
         roll beyond :attr:`fall_roll`; or a footpeg (the frame's lowest lateral point)
-        below the road height at the rear contact (the frame at the ground)."""
-        if not math.isfinite(float(d.q.sum() + d.v.sum() + d.z.sum())):  # one cheap test
+        below the road height at the rear contact (the frame at the ground). Called
+        after every step: plain floats, no numpy reductions."""
+        q = d.q.tolist()
+        if not math.isfinite(sum(q) + sum(d.v.tolist()) + sum(d.z.tolist())):  # one test
             for name, x in (("q", d.q), ("v", d.v), ("z", d.z)):
                 bad = np.flatnonzero(~np.isfinite(x))
                 if bad.size:
                     return f"state not finite at t = {t:.3f} s (first: {name}[{bad[0]}])"
-        qx, qy, qz, qw = (float(c) for c in d.q[3:7])  # main -> world, Pinocchio order
+        qx, qy, qz, qw = q[3:7]  # main -> world, Pinocchio order
         # the world z row of the rotation matrix of the unit quaternion
         r20, r21, r22 = (2.0 * (qx * qz - qw * qy), 2.0 * (qy * qz + qw * qx),
                          1.0 - 2.0 * (qx * qx + qy * qy))
         roll = math.asin(min(1.0, max(-1.0, r21)))  # as yrp_from_entries
         if abs(roll) > self.fall_roll:
             return f"fell over at t = {t:.2f} s (roll {math.degrees(roll):.0f} deg)"
-        ground = float(d.road[1, 0])
-        z0 = float(d.q[2])
-        for name in ("peg_left", "peg_right"):
-            px, py, pz = self._peg_local[name]
+        ground = d.road.item(1, 0)  # the road height at the rear contact
+        z0 = q[2]
+        for name, (px, py, pz) in self._peg_items:
             z = z0 + r20 * px + r21 * py + r22 * pz
             if z < ground:
                 return (f"frame at the ground at t = {t:.2f} s ({name} at z = {z:.3f} m, "
