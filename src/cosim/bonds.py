@@ -60,12 +60,13 @@ class BondMonitor:
 
 
 class BondBank:
-    """The energy balance of many bonds of one size (effort-flow pairs) in a few numpy
-    operations per communication point.
+    """The energy balance of many bonds of one size (effort-flow pairs): per
+    communication point one gather of their efforts and flows and one batched matrix
+    product for the four dot products of every bond, then a few float operations each.
 
-    The dot products are sums in component order (the left to right sum a BLAS ``ddot``
-    of a few components gives), so every bond's energies are those of its own
-    ``F_n . v_n+1`` etc. evaluated one bond at a time."""
+    numpy evaluates each of those small dot products as a ``ddot`` (a sum in component
+    order), so every bond's energies are bit for bit those of its own ``F_n . v_n+1``
+    etc. evaluated one bond at a time."""
 
     def __init__(self, monitors: list[BondMonitor]):
         self.monitors = monitors
@@ -75,14 +76,16 @@ class BondBank:
         # gather[kind, bond, component]: kind 0 the efforts, 1 the flows
         self._gather = np.array([[mon.effort for mon in monitors],
                                  [mon.flow for mon in monitors]], dtype=np.intp)
-        self._points = np.zeros((2, 2, m, n))  # [slot, kind, bond, component]
-        self._products = np.empty((2, 2, m, n))  # [effort slot, flow slot, bond, comp.]
-        self._dots = np.empty((2, 2, m))
-        self._tmp = np.empty(m)
-        self._power = np.empty(m)
-        self.residual = np.zeros(m)
-        self.exchanged = np.zeros(m)
-        self.net = np.zeros(m)
+        self._points = points = np.zeros((2, 2, m, n))  # [slot, kind, bond, component]
+        # dots[i, j, bond] = F(slot i) . v(slot j), as (1 x n) @ (n x 1) products
+        self._f = points[:, 0, :, None, :][:, None]  # (2, 1, m, 1, n)
+        self._v = points[:, 1, :, :, None][None]  # (1, 2, m, n, 1)
+        self._dots = np.empty((2, 2, m, 1, 1))
+        self._flat = self._dots.reshape(4 * m)
+        self.m = m
+        self.residual = [0.0] * m
+        self.exchanged = [0.0] * m
+        self.net = [0.0] * m
         self._new = 0  # the slot the next point goes into
         self._seen = False
 
@@ -90,35 +93,29 @@ class BondBank:
         """Take the communication point of ``values`` (the coupling's Real vector);
         ``step`` (s) since the previous one."""
         new = self._new
-        points = self._points
-        np.take(values, self._gather, out=points[new])
+        np.take(values, self._gather, out=self._points[new])
         self._new = 1 - new
         if not self._seen:
             self._seen = True
             return
+        np.matmul(self._f, self._v, out=self._dots)
+        d, m = self._flat.tolist(), self.m
         old = 1 - new
-        # every effort slot times every flow slot: products[i, j] = F_i * v_j
-        prod = np.multiply(points[:, 0, None], points[None, :, 1], out=self._products)
-        dots = np.add(0.0, prod[..., 0], out=self._dots)
-        for k in range(1, prod.shape[-1]):
-            np.add(dots, prod[..., k], out=dots)
-        tmp, p = self._tmp, self._power
-        # residual += h/2 (F0 . v - F . v0); p = (F0 . v0 + F . v) / 2
-        np.subtract(dots[old, new], dots[new, old], out=tmp)
-        np.multiply(0.5 * step, tmp, out=tmp)
-        np.add(self.residual, tmp, out=self.residual)
-        np.add(dots[old, old], dots[new, new], out=p)
-        np.multiply(0.5, p, out=p)
-        np.multiply(p, step, out=tmp)
-        np.add(self.net, tmp, out=self.net)
-        np.abs(p, out=p)
-        np.multiply(p, step, out=p)
-        np.add(self.exchanged, p, out=self.exchanged)
+        f0_v, f_v0 = (d[k * m:(k + 1) * m] for k in (2 * old + new, 2 * new + old))
+        f0_v0, f_v = (d[k * m:(k + 1) * m] for k in (3 * old, 3 * new))
+        half_h = 0.5 * step
+        residual, net, exchanged = self.residual, self.net, self.exchanged
+        for i in range(m):
+            # residual += h/2 (F0 . v - F . v0); p = (F0 . v0 + F . v) / 2
+            residual[i] += half_h * (f0_v[i] - f_v0[i])
+            p = 0.5 * (f0_v0[i] + f_v[i])
+            net[i] += p * step
+            exchanged[i] += abs(p) * step
 
     def publish(self) -> None:
-        """Copy the accumulated energies into the monitors (floats)."""
-        for mon, r, x, e in zip(self.monitors, self.residual.tolist(), self.exchanged.tolist(),
-                                self.net.tolist(), strict=True):
+        """Copy the accumulated energies into the monitors."""
+        for mon, r, x, e in zip(self.monitors, self.residual, self.exchanged, self.net,
+                                strict=True):
             mon.residual, mon.exchanged, mon.net = r, x, e
 
 
