@@ -16,6 +16,7 @@ the coupling itself created (positive) or destroyed. It vanishes as the step shr
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,64 +60,72 @@ class BondMonitor:
                 "net_J": float(self.net), "residual_fraction": float(fraction)}
 
 
-class BondBank:
-    """The energy balance of many bonds of one size (effort-flow pairs): per
-    communication point one gather of their efforts and flows and one batched matrix
-    product for the four dot products of every bond, then a few float operations each.
+def _accumulate(values, gather, last, acc, step, first):  # compiled by _kernel()
+    """One communication point of every bond of a bank: ``gather[0|1, bond, component]``
+    the effort and flow slots in ``values``; ``last[0|1, bond, component]`` the previous
+    point's efforts and flows (replaced by this point's); ``acc[0|1|2, bond]`` the
+    residual, net and exchanged energies (J), not updated at the ``first`` point. The
+    dot products are sums in component order from 0.0, as numpy's ``ddot`` of a few
+    components: bit for bit the energies of the module doc evaluated bond by bond."""
+    m, n = gather.shape[1], gather.shape[2]
+    for i in range(m):
+        f0_v = 0.0
+        f_v0 = 0.0
+        f0_v0 = 0.0
+        f_v = 0.0
+        for k in range(n):
+            f = values[gather[0, i, k]]
+            v = values[gather[1, i, k]]
+            f0 = last[0, i, k]
+            v0 = last[1, i, k]
+            f0_v += f0 * v
+            f_v0 += f * v0
+            f0_v0 += f0 * v0
+            f_v += f * v
+            last[0, i, k] = f
+            last[1, i, k] = v
+        if not first:
+            acc[0, i] += 0.5 * step * (f0_v - f_v0)
+            p = 0.5 * (f0_v0 + f_v)
+            acc[1, i] += p * step
+            acc[2, i] += abs(p) * step
 
-    numpy evaluates each of those small dot products as a ``ddot`` (a sum in component
-    order), so every bond's energies are bit for bit those of its own ``F_n . v_n+1``
-    etc. evaluated one bond at a time."""
+
+@functools.cache
+def _kernel():
+    """:func:`_accumulate` compiled (numba, cached on disk; IEEE arithmetic, no
+    contraction into fused multiply-adds)."""
+    import numba
+
+    return numba.njit(cache=True, nogil=True, fastmath=False)(_accumulate)
+
+
+class BondBank:
+    """The energy balance of many bonds of one size (effort-flow pairs), one compiled
+    call per communication point (:func:`_accumulate`)."""
 
     def __init__(self, monitors: list[BondMonitor]):
         self.monitors = monitors
         m, n = len(monitors), monitors[0].effort.size
         if any(mon.effort.size != n for mon in monitors):
             raise ValueError("a bond bank holds bonds of one size")
-        # gather[kind, bond, component]: kind 0 the efforts, 1 the flows
         self._gather = np.array([[mon.effort for mon in monitors],
-                                 [mon.flow for mon in monitors]], dtype=np.intp)
-        self._points = points = np.zeros((2, 2, m, n))  # [slot, kind, bond, component]
-        # dots[i, j, bond] = F(slot i) . v(slot j), as (1 x n) @ (n x 1) products
-        self._f = points[:, 0, :, None, :][:, None]  # (2, 1, m, 1, n)
-        self._v = points[:, 1, :, :, None][None]  # (1, 2, m, n, 1)
-        self._dots = np.empty((2, 2, m, 1, 1))
-        self._flat = self._dots.reshape(4 * m)
-        self.m = m
-        self.residual = [0.0] * m
-        self.exchanged = [0.0] * m
-        self.net = [0.0] * m
-        self._new = 0  # the slot the next point goes into
-        self._seen = False
+                                 [mon.flow for mon in monitors]], dtype=np.int64)
+        self._last = np.zeros((2, m, n))
+        self._acc = np.zeros((3, m))  # residual, net, exchanged
+        self._first = True
+        self._step = _kernel()
 
     def observe(self, values: np.ndarray, step: float) -> None:
         """Take the communication point of ``values`` (the coupling's Real vector);
         ``step`` (s) since the previous one."""
-        new = self._new
-        np.take(values, self._gather, out=self._points[new])
-        self._new = 1 - new
-        if not self._seen:
-            self._seen = True
-            return
-        np.matmul(self._f, self._v, out=self._dots)
-        d, m = self._flat.tolist(), self.m
-        old = 1 - new
-        f0_v, f_v0 = (d[k * m:(k + 1) * m] for k in (2 * old + new, 2 * new + old))
-        f0_v0, f_v = (d[k * m:(k + 1) * m] for k in (3 * old, 3 * new))
-        half_h = 0.5 * step
-        residual, net, exchanged = self.residual, self.net, self.exchanged
-        for i in range(m):
-            # residual += h/2 (F0 . v - F . v0); p = (F0 . v0 + F . v) / 2
-            residual[i] += half_h * (f0_v[i] - f_v0[i])
-            p = 0.5 * (f0_v0[i] + f_v[i])
-            net[i] += p * step
-            exchanged[i] += abs(p) * step
+        self._step(values, self._gather, self._last, self._acc, step, self._first)
+        self._first = False
 
     def publish(self) -> None:
         """Copy the accumulated energies into the monitors."""
-        for mon, r, x, e in zip(self.monitors, self.residual, self.exchanged, self.net,
-                                strict=True):
-            mon.residual, mon.exchanged, mon.net = r, x, e
+        for mon, r, e, x in zip(self.monitors, *self._acc.tolist(), strict=True):
+            mon.residual, mon.net, mon.exchanged = r, e, x
 
 
 def bond_banks(monitors: list[BondMonitor]) -> list[BondBank]:

@@ -17,10 +17,10 @@ treats that like an FMU failure.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
-import numpy as np
 from tqdm import tqdm
 
 from cosim.bonds import BondMonitor, bond_banks
@@ -135,9 +135,10 @@ class FiniteGuard(Observer):
         self.reals = coupling.values["Real"]
         self.blocks = [(node.name, b.start, b.names, b.order) for node in nodes
                        for b in node.outputs if b.kind == "Real"]
+        self._all_finite = _all_finite_kernel()
 
     def _check(self, time: float) -> None:
-        if np.isfinite(self.reals).all():
+        if self._all_finite(self.reals):
             return
         for name, start, names, order in self.blocks:
             values = self.reals[start:start + len(names)]
@@ -150,6 +151,23 @@ class FiniteGuard(Observer):
 
     def stepped(self, steps: int, time: float) -> None:
         self._check(time)
+
+
+def _all_finite(values):  # compiled by _all_finite_kernel()
+    """Whether every entry of the float64 vector ``values`` is finite."""
+    for x in values:
+        if not math.isfinite(x):
+            return False
+    return True
+
+
+@functools.cache
+def _all_finite_kernel():
+    """:func:`_all_finite` compiled (numba, cached on disk): the guard's test at every
+    communication point in one call."""
+    import numba
+
+    return numba.njit(cache=True, nogil=True)(_all_finite)
 
 
 class ProgressObserver(Observer):

@@ -135,20 +135,20 @@ class Recorder:
         self._bool = np.empty((n, self._index["Boolean"].size), np.int32)
         self._str: list[list[str]] = []
         self._row = 0
+        #: (kind, indices into the coupling vector of that kind, row block) per kind recorded
+        self._numeric = [(k, self._index[k], block) for k, block in
+                         (("Real", self._real), ("Integer", self._int), ("Boolean", self._bool))
+                         if self._index[k].size]
+        self._strings = bool(self._index["String"].size)
 
     def record(self, time: float, values: dict[str, np.ndarray], strings: list[str]) -> None:
         """Append the row at ``time`` (s) from the coupling's value vectors."""
         r = self._row
         self._time[r] = time
-        idx = self._index
-        if idx["Real"].size:
-            values["Real"].take(idx["Real"], out=self._real[r])
-        if idx["Integer"].size:
-            values["Integer"].take(idx["Integer"], out=self._int[r])
-        if idx["Boolean"].size:
-            values["Boolean"].take(idx["Boolean"], out=self._bool[r])
-        if idx["String"].size:
-            self._str.append([strings[i] for i in idx["String"]])
+        for kind, idx, block in self._numeric:
+            values[kind].take(idx, out=block[r])
+        if self._strings:
+            self._str.append([strings[i] for i in self._index["String"]])
         self._row = r + 1
         self.rows += 1
         if self._row == self.chunk_rows:
