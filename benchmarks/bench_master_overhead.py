@@ -8,9 +8,10 @@ Runs a ride config (default ``configs/circuit.yaml``) for T simulated seconds th
   the last step (an observer reads the clock);
 - each FMU's time inside ``fmi2DoStep`` (run.json's ``do_step_time_s``, wall);
 - with ``--pieces``: the wall time of each master piece, timed by wrapping it in this
-  process: every node's input write (fmi2Set* with the gather) and output read
-  (fmi2Get* with the FMU's lazy output evaluation), the algorithm's own step minus
-  those and the doSteps, each built-in observer's ``stepped`` and the manipulators.
+  process: every instance's ``fmi2Set*`` and ``fmi2Get*`` calls (the FMU's own
+  get/set code and, in a get, its lazy output evaluation included), the algorithm's
+  own step minus those and the doSteps (gathers, bookkeeping), each built-in
+  observer's ``stepped`` and the manipulators.
   The wrappers add about 0.1 us per call, so the loop is timed in separate runs
   without them.
 
@@ -72,13 +73,33 @@ def _timed(owner: type, name: str, key, totals: dict) -> None:
     setattr(owner, name, wrapper)
 
 
+def _timed_calls(owner: type, name: str, label: str, totals: dict) -> None:
+    """Wrap the calls ``owner.name`` makes (a getter or setter factory of
+    ``FmuInstance``) so that each call's wall time accumulates under its instance."""
+    make = getattr(owner, name)
+
+    def factory(self, *args, **kwargs):
+        call, key = make(self, *args, **kwargs), f"{label} {self.name}"
+
+        def timed() -> None:
+            t0 = _CLOCK()
+            try:
+                call()
+            finally:
+                totals[key] += _CLOCK() - t0
+
+        return timed
+
+    setattr(owner, name, factory)
+
+
 def instrument(totals: dict) -> None:
     """Time the master's pieces (see the module doc) into ``totals`` (seconds)."""
-    from cosim import observers
-    from cosim.master import base, coupling
+    from cosim import fmu, observers
+    from cosim.master import base
 
-    _timed(coupling.Coupling, "write_inputs", lambda a: f"set  {a[1].name}", totals)
-    _timed(coupling.Coupling, "read_outputs", lambda a: f"get  {a[1].name}", totals)
+    _timed_calls(fmu.FmuInstance, "setter", "fmi2Set", totals)
+    _timed_calls(fmu.FmuInstance, "getter", "fmi2Get", totals)
     for cls in (observers.RecordingObserver, observers.BondObserver, observers.FiniteGuard,
                 observers.ProgressObserver):
         _timed(cls, "stepped", lambda a, c=cls.__name__: f"obs  {c}", totals)
@@ -103,7 +124,7 @@ def one_run(config: Path, stop: float, sets: list[str], pieces: bool) -> dict[st
     out["doStep (all)"] = sum(do_step.values())
     out.update(totals)
     if pieces:
-        gets = sum(v for k, v in totals.items() if k.startswith(("get ", "set ")))
+        gets = sum(v for k, v in totals.items() if k.startswith("fmi2"))
         out["master in do_step (rest)"] = totals["algorithm.do_step (all)"] - gets - out[
             "doStep (all)"]
     return {k: 1e6 * v / steps for k, v in out.items()} | {"steps": steps}

@@ -110,7 +110,9 @@ def execute(system: System, out_dir: Path | None = None, progress: bool = False,
                      BondObserver(system, coupling, m.step),
                      FiniteGuard(algorithm.nodes, coupling),
                      ProgressObserver(m.n_steps, system.name, progress), *extra_observers]
-        manipulators = [ScenarioManipulator(system, nodes), *extra_manipulators]
+        scenario = ScenarioManipulator(system, nodes)
+        manipulators = [scenario, *extra_manipulators] if scenario.events else list(
+            extra_manipulators)
         view = RunView(system, nodes, coupling)
         for hook in (*extra_observers, *extra_manipulators):
             hook.attach(view)

@@ -422,8 +422,10 @@ class MotorcycleModel:
             K, W, oMi, fext_rows, tau, fext, dq = (self.K, d.W, d.oMi, d.fext_rows, d.tau,
                                                    d.fext, d.dq)
             forces, update = kn.generalized_forces, kn.euler_velocity
-            for _ in range(self.substeps):
-                if not forces(K, oMi, q, v, z, fext_rows, W, h):
+            for k in range(self.substeps):
+                # from the second substep on the evaluation was used (the forces kernel
+                # marks it so): evaluate afresh without asking the kernel first
+                if k or not forces(K, oMi, q, v, z, fext_rows, W, h):
                     self._kinematics(d, q, v, z, h)
                     forces(K, oMi, q, v, z, fext_rows, W, h)
                 update(v, pin.aba(pm, pd, q, v, tau, fext), h, dq)
@@ -524,8 +526,8 @@ class MotorcycleModel:
         z = np.array(d.z, dtype=np.float64)
         v[:6] = 0.0
         K, W = self.K, d.W
-        for _ in range(self.substeps):
-            if not kn.generalized_forces(K, d.oMi, q, v, z, d.fext_rows, W, h):
+        for k in range(self.substeps):
+            if k or not kn.generalized_forces(K, d.oMi, q, v, z, d.fext_rows, W, h):
                 self._kinematics(d, q, v, z, h)
                 kn.generalized_forces(K, d.oMi, q, v, z, d.fext_rows, W, h)
             if self.rig_steer_stiffness:
