@@ -62,8 +62,12 @@ def riding() -> tuple[RiderBody, PortKinematics]:
     return body, ports
 
 
-def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
-    """fext vectors, tau, actuator torques and port reactions from the model's equations."""
+def _reference(body: RiderBody, ports: PortKinematics, grip=None, peg=None
+               ) -> dict[str, np.ndarray]:  # fmt: skip
+    """fext vectors, tau, actuator torques and port reactions from the model's equations
+    (the grip and peg laws of ``grip``, ``peg``: default the body's parameters)."""
+    grip = grip or body.params.grip
+    peg = peg or body.params.peg
     m, d, rm, q, v = body.model, body.model.createData(), body.rm, body.q, body.v
     pin.forwardKinematics(m, d, q, v)
     Rp = quat_wxyz_to_matrix(ports.q)
@@ -91,11 +95,11 @@ def _reference(body: RiderBody, ports: PortKinematics) -> dict[str, np.ndarray]:
                                            R0 @ d.v[rm.contact_joint[0]].angular - wp[0],
                                            fz, ss)  # fmt: skip
     Re = np.array([Rp[k].T @ rel[k][4] @ body.R_off[k - 1].T for k in (1, 2)])
-    fg, tg = grip_forces(body.params.grip, np.array([rel[k][1] for k in (1, 2)]),
+    fg, tg = grip_forces(grip, np.array([rel[k][1] for k in (1, 2)]),
                          np.array([rel[k][2] for k in (1, 2)]), Re,
                          np.array([rel[k][3] for k in (1, 2)]))  # fmt: skip
     F[1:3], T[1:3] = fg, tg
-    fp, _ = peg_forces(body.params.peg, np.array([rel[k][1] for k in (3, 4)]),
+    fp, _ = peg_forces(peg, np.array([rel[k][1] for k in (3, 4)]),
                        np.array([rel[k][2] for k in (3, 4)]), body.peg_anchor)  # fmt: skip
     F[3:5] = fp
     fext, port_F, port_T = [], [], []
@@ -140,7 +144,10 @@ def _first_substep(body: RiderBody) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_step_equals_the_per_contact_evaluation(riding) -> None:
+    """Every contact damper explicit (``implicit_contacts`` off): the step's wrenches
+    are the laws' at the step start."""
     body, ports = copy.deepcopy(riding)
+    body.implicit_contacts = False
     ref = _reference(body, ports)
     port_F, port_T = _first_substep(body)
     for j, w in ref["fext"]:
@@ -151,6 +158,70 @@ def test_step_equals_the_per_contact_evaluation(riding) -> None:
     np.testing.assert_allclose(port_F, ref["port_F"], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(port_T, ref["port_T"], rtol=1e-9, atol=1e-9)
     assert np.abs(ref["port_F"]).max() > 10.0  # loaded contacts, not a trivial agreement
+
+
+def _point_classical_acceleration(d: pin.Data, j: int, p: np.ndarray) -> tuple:
+    """(linear at p, angular) classical acceleration, world, from Pinocchio's
+    second-order forward kinematics (its SE3 and Motion algebra)."""
+    X = pin.SE3(np.eye(3), p)
+    a, v = X.actInv(d.a[j]), X.actInv(d.v[j])
+    R = d.oMi[j].rotation
+    return R @ (a.linear + np.cross(v.angular, v.linear)), R @ a.angular
+
+
+def test_implicit_dampers_solve_the_dynamics_at_the_end_of_step_velocity(riding) -> None:
+    """The grips' rotational and the pegs' dampers implicit: the step's acceleration a
+    solves the dynamics (inverse dynamics, Pinocchio's RNEA on the body's own inertias)
+    with the contact laws at the step start, their dampers less the implicit part D,
+    plus -h D (a_p - a_port) at every bearing contact (a_p from the second-order forward
+    kinematics of a), and the port reactions are minus those wrenches: the ABA with
+    added inertias is that implicit damper, and the motorcycle gets what the rider got.
+    (Where the laws are linear, no peg slipping or lifting, the two parts add up to the
+    law at the end-of-step velocity.)"""
+    import dataclasses
+
+    from cosim.models.rider.contacts import implicit_damping
+
+    body, ports = copy.deepcopy(riding)
+    rng = np.random.default_rng(3)
+    body.rider_data._port_acc[:] = rng.normal(scale=2.0, size=(5, 6))
+    D = implicit_damping(body.params)
+    g, p = body.params.grip, body.params.peg
+    ref = _reference(body, ports,
+                     grip=dataclasses.replace(g, D_t=g.D_t - D[1, 0], D_r=g.D_r - D[1, 1]),
+                     peg=dataclasses.replace(p, D_n=p.D_n - D[3, 0], D_t=p.D_t - D[3, 0]))
+    a = body._acceleration(H).copy()
+    m, rm = body.model, body.rm
+    d = m.createData()
+    pin.forwardKinematics(m, d, body.q, body.v, a)
+    fext = pin.StdVec_Force()
+    for _ in range(m.njoints):
+        fext.append(pin.Force.Zero())
+    for j, w in ref["fext"]:
+        fext[j] = pin.Force(w)
+    port_F, port_T = ref["port_F"].copy(), ref["port_T"].copy()
+    acc = body.rider_data._port_acc
+    bearing = [k for k in (1, 2, 3, 4) if k < 3 or np.abs(ref["port_F"][k]).max() > 0]
+    assert 3 in bearing or 4 in bearing
+    for k in bearing:
+        j, p = rm.contact_joint[k], body._pts_local[k]
+        a_p, alpha = _point_classical_acceleration(d, j, p)
+        F = -H * D[k, 0] * (a_p - acc[k, :3])
+        T = -H * D[k, 1] * (alpha - acc[k, 3:])
+        R, t = d.oMi[j].rotation, d.oMi[j].translation
+        x = t + R @ p
+        fext[j] = fext[j] + pin.Force(R.T @ F, R.T @ (T + np.cross(x - t, F)))
+        port_F[k] -= F
+        port_T[k] -= T + np.cross(x - ports.r[k], F)
+    assert np.abs(D).max() > 0.0
+    # (M + armature) a + b = tau + J^T f: RNEA without armature gives tau - armature a
+    tau = pin.rnea(m, d, body.q, body.v, a, fext)
+    np.testing.assert_allclose(tau, body.tau - body.rider_data.armature * a,
+                               rtol=1e-8, atol=1e-8)  # fmt: skip
+    np.testing.assert_allclose(body._react[:, :3], port_F, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(body._react[:, 3:], port_T, rtol=1e-9, atol=1e-9)
+    implicit = np.abs(body._react[3:5, :3] - ref["port_F"][3:5]).max()
+    assert implicit > 1e-3  # the implicit part is there, not a trivial agreement
 
 
 def test_saturated_pid_equals_the_actuator_law(riding) -> None:

@@ -51,12 +51,25 @@ def light_weak():
 
 
 def test_internal_step_inside_the_exact_linear_limit(light_weak):
-    """Measured: modal 2.8 ms, exact 2.7 ms; the step is SAFETY x modal = 2.2 ms."""
+    """The step is SAFETY x the bisected limit (to 2 %) of the finer bisection
+    (measured 4.2 ms: 3.3 ms)."""
     exact = stability.exact_limit(light_weak)
-    modal = stability.rider_limit(light_weak)
-    assert 0.85 * modal < exact < 1.05 * modal
-    assert light_weak.h_stable == pytest.approx(stability.SAFETY * modal)
-    assert 0.5 * exact < light_weak.h_stable < exact
+    assert light_weak.h_stable == pytest.approx(stability.SAFETY * exact, rel=0.02)
+    assert light_weak.h_stable < stability.SAFETY * exact
+
+
+def test_implicit_contact_dampers_raise_the_limit(light_weak):
+    """The same body with every contact damper explicit (the former scheme): measured
+    2.4 ms against 4.2 ms; the modal estimate of the explicit scheme is within 0.85-1.05
+    of its exact limit (no implicit damping to couple the modes)."""
+    import copy
+
+    b = copy.deepcopy(light_weak)
+    b.implicit_contacts = False
+    explicit = stability.exact_limit(b)
+    assert explicit < 0.7 * stability.exact_limit(light_weak)
+    modal = stability.rider_limit(b)
+    assert 0.85 * modal < explicit < 1.05 * modal
 
 
 def _growth(body, h, duration):
@@ -87,7 +100,7 @@ def test_nonlinear_body_stable_inside_and_divergent_outside_the_limit(light_weak
 
 def test_adaptive_step_bounds_the_divergence_outside_the_limit(light_weak):
     """At 1.2 x the limit the diverging wobbling masses harden and the step follows them
-    (``wobble_step_ratio``): the growth stays bounded (a second view of the same limit)."""
+    (``wobble_step_limit``): the growth stays bounded (a second view of the same limit)."""
     import copy
 
     b = copy.deepcopy(light_weak)
@@ -138,25 +151,27 @@ def test_grid_seated_10_s(gender, stature, mass, strength):
 
 
 def test_hardening_wobbler_shrinks_the_step_by_its_element_limit(light_weak):
-    """``kernels.wobble_step_ratio``: 1 at rest; a thigh wobbler displaced by 3 x_nl and
-    moving at 4 v_nl gives the ratio of ``element_limit`` (the second implementation)
-    with the incremental stiffness c (1 + 3 (3)^2) and explicit damping 2 d (4) over the
-    linear element's limit; the body then takes proportionally more sub-steps."""
+    """``kernels.wobble_step_limit``: the linear laws' limit of the stiffest wobbler axis
+    at rest; a thigh wobbler displaced by 3 x_nl and moving at 4 v_nl gives
+    ``element_limit`` (the second implementation) with the incremental stiffness
+    c (1 + 3 (3)^2) and explicit damping 2 d (4), below every other axis' limit."""
     import copy
 
-    from cosim.models.rider.kernels import wobble_step_ratio
+    from cosim.models.rider.kernels import wobble_step_limit
 
     body = copy.deepcopy(light_weak)
     rm, law = body.rm, body.rm.wob_law
     body.q[rm.wob_q[:, :3]] = 0.0
     body.v[rm.wob_v] = 0.0
     args = (rm.wob_q, rm.wob_v, body._wob_coef, body._wob_exp, law.mass6)
-    assert wobble_step_ratio(body.q, body.v, *args) == 1.0
+    linear = min(stability.element_limit(m, c, 0.0, d) for m, c, d in zip(
+        law.mass6.ravel(), law.c6.ravel(), law.d6.ravel(), strict=True))
+    assert wobble_step_limit(body.q, body.v, *args) == pytest.approx(linear, rel=1e-12)
     k = rm.wob_segments.index("thigh_left")
     nl = load_params().nl_ref
     body.q[rm.wob_q[k, 0]] = 3.0 * nl["x_nl"]
     body.v[rm.wob_v[k, 1]] = 4.0 * nl["v_nl"]
     m, c, d = law.mass6[k, 0], law.c6[k, 0], law.d6[k, 0]
-    expected = (stability.element_limit(m, c * (1.0 + 3.0 * 9.0), 2.0 * d * 4.0, d)
-                / stability.element_limit(m, c, 0.0, d))
-    assert wobble_step_ratio(body.q, body.v, *args) == pytest.approx(expected, rel=1e-12)
+    expected = stability.element_limit(m, c * (1.0 + 3.0 * 9.0), 2.0 * d * 4.0, d)
+    assert expected < linear
+    assert wobble_step_limit(body.q, body.v, *args) == pytest.approx(expected, rel=1e-12)

@@ -80,6 +80,24 @@ PEG_FIELDS = ("C_n", "D_n", "C_t", "D_t", "mu")
 GRIP_FIELDS = ("C_t", "D_t", "C_r", "D_r")
 
 
+def implicit_damping(params) -> np.ndarray:
+    """(5, 2), contact rows in ``contract.PORTS`` order: the damping the body's step
+    takes implicitly (``data``), translational (N s/m, isotropic) and rotational
+    (N m s/rad, isotropic) of ``params`` (``params.RiderParams``): the grips' rotational
+    D_r (eq. 3, isotropic per axis: on the hand's small rotational inertia it set the
+    internal step) and the pegs' min(D_n, D_t) (the isotropic part of their law: the
+    feet's modes on the pegs set it next). The grips' translational damper stays
+    explicit: its implicit part, an added mass of h D_t on each hand moving with the
+    light steering assembly one communication step behind, excited a 12 Hz steering
+    oscillation of 1-2.6 deg in the ride; the seat's too (its normal damper acts while
+    compressing only, and the heavy pelvis does not limit the step)."""
+    g, p = params.grip, params.peg
+    out = np.zeros((5, 2))
+    out[1:3, 1] = g.D_r
+    out[3:5, 0] = min(p.D_n, p.D_t)
+    return out
+
+
 def law_vector(spec: SeatSpec | PegSpec | GripSpec) -> np.ndarray:
     """The float parameter vector of a contact spec in its law's field order."""
     fields = {SeatSpec: SEAT_FIELDS, PegSpec: PEG_FIELDS, GripSpec: GRIP_FIELDS}[type(spec)]

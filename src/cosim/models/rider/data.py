@@ -21,10 +21,29 @@ give D h / I > 2 and explicit Euler diverges at 1 ms. Springs stay explicit
 position over the sub-steps of one call. Port forces are the mean over the sub-steps,
 so the impulse given to the motorcycle equals the impulse taken by the rider.
 
-The armature is a property of Pinocchio's model, which the datas of one model share:
-each data keeps its own (``armature``, for its step and strength) and loads it into the
-model before its ABA when another data's is loaded (``load_law``; one copy of 143
-floats). A model is therefore stepped by one thread at a time.
+Implicit contact dampers. The grips' rotational damper and the pegs' isotropic one
+(``contacts.implicit_damping``: D) act on light bodies (hands, feet), where the
+explicit damper limited the step to 2.2-4.8 ms over the grid. They are taken at the
+end-of-step relative velocity, F = -D (v_rel + h (a_p - a_port)): -D v_rel stays in the
+contact kernel, and -h D a_p is an added inertia of the body in the ABA, a point mass
+m_a = h D at the contact point (a rigid-body inertia: the damper is isotropic) and a
+rotational inertia h D_r about it, loaded into ``model.step_model`` (``load_step_model``;
+a peg's only while the foot bears on it). The ABA then also pulls the added mass by
+gravity: ``kernels.implicit_damper_preload`` adds m_a (a_port - g) (and h D_r alpha_port)
+as an external force first, and ``kernels.implicit_damper_reactions`` adds the implicit
+part, from the ABA's accelerations, to the port reactions, so that the motorcycle gets
+the force the rider got. a_port: the port's acceleration over the last communication
+step (backward difference of its velocities, ``port_acceleration``), so that the
+damper is quiet when the foot moves with the peg. The linear stability limit of the
+grid goes from 2.7-6.1 ms to 9.9-21 ms (``stability``); at h = 0 (the continuous
+model, ``linear``) every damper is explicit.
+
+The armature and added inertias belong to ``model.step_model``, which the datas of one
+model share: each data keeps its own (``armature``, ``_added``, for its step, strength
+and contacts) and loads them before its ABA when another data's are loaded
+(``load_step_model``; a copy of 143 floats and four inertias). A model is therefore
+stepped by one thread at a time. ``model.model`` keeps the body's own inertias and no
+armature (mass matrix, centre of mass, inverse dynamics).
 
 Speed: one evaluation is Pinocchio's forwardKinematics and ABA around two compiled
 kernels (``kernels``: the contact wrenches; the joint actuators and wobbling masses),
@@ -46,11 +65,11 @@ from cosim.models.mbs.batched import (
     quat_xyzw_to_matrix,
     rotvec_to_matrix,
 )
-from cosim.models.mbs.blas import one_thread
 from cosim.models.rider.actuators import TORQUE, JointActuators
 from cosim.models.rider.contacts import (
     SEAT_FIELDS,
     gibbs_from_matrix,
+    implicit_damping,
     law_vector,
 )
 from cosim.models.rider.kernels import (
@@ -59,11 +78,14 @@ from cosim.models.rider.kernels import (
     constant_views,
     euler_advance,
     evaluate,
+    implicit_damper_preload,
+    implicit_damper_reactions,
     joint_angles,
     pack_constants,
     seat_patch_kernel,
-    wobble_step_ratio,
+    wobble_step_limit,
 )
+from cosim.models.rider.stability import SAFETY
 from cosim.models.rider.steering import arm_torques, felt_torque
 
 if TYPE_CHECKING:
@@ -117,14 +139,14 @@ def q_with_angles(rm: RiderModel, q: np.ndarray, angles: np.ndarray) -> np.ndarr
 
 #: views into the Pinocchio data and fext, the work array and the constants (rebound
 #: after a copy: ``RiderData.__setstate__``)
-_VIEWS = ("_oM", "_liR", "_vJ", "_aJ", "_fJ", "_anchors", "_anchors_new", "_react",
+_VIEWS = ("_oM", "_liR", "_vJ", "_aJ", "_aGF", "_fJ", "_anchors", "_anchors_new", "_react",
           "_pts_local", "_seat_p", "_grip_p", "_peg_p", "_wob_exp", "_gains", "_wob_coef")
 
 #: the arrays and values of the FMU state (``state``, ``set_state``): every mutable
 #: quantity the next step reads
 STATE_ARRAYS = ("q", "v", "a", "integ", "set_value", "q0", "torque_in", "mode", "R_off",
                 "anchors", "ports", "disturbance", "port_W", "steer_axis",
-                "_steer_axis_world", "seat_neutral")
+                "_steer_axis_world", "seat_neutral", "_port_prev", "_port_acc")
 
 
 class RiderData:
@@ -158,6 +180,20 @@ class RiderData:
         self.seat_neutral = np.eye(3)
         #: the internal step also follows the hardening wobbling masses (``step``)
         self.wobble_adaptive = True
+        #: the grips' rotational and the pegs' isotropic dampers are taken implicitly
+        #: (module doc; ``contacts.implicit_damping``)
+        self.implicit_contacts = True
+        #: (5, 2) kg, kg m^2: the added point mass h D and rotational inertia h D_r of
+        #: each contact's implicit damper at the step being taken (``load_law``; a peg's
+        #: only while its foot bears on it: ``load_step_model``)
+        self._added = np.zeros((5, 2))
+        self._added_law = np.zeros((5, 2))  #: the same, every contact bearing
+        #: the ports' (v, w) at the last step start, and their accelerations (m/s^2,
+        #: rad/s^2, world) from the last two (0 until there are two: ``step``)
+        self._port_prev = np.zeros((5, 6))
+        self._port_prev_ok = False
+        self._port_prev_dt = 0.0
+        self._port_acc = np.zeros((5, 6))
         self.port_F = np.zeros((5, 3))  #: N, force on the motorcycle at each port, world
         self.port_T = np.zeros((5, 3))  #: N m, torque on the motorcycle at each port, world
         self.port_W = np.zeros((5, 6))  #: [port_F, port_T] per port
@@ -205,6 +241,8 @@ class RiderData:
         self._fJ = buffer_view(self.fext[0].vector, self.fext[1].vector, nj, 6)
         #: (njoints, 6): spatial acceleration (linear, angular), joint frame
         self._aJ = buffer_view(d.a[0].vector, d.a[1].vector, nj, 6)
+        #: (njoints, 6): the same minus gravity, as the ABA leaves it (``a_gf``)
+        self._aGF = buffer_view(d.a_gf[0].vector, d.a_gf[1].vector, nj, 6)
         w = self._work
         self._anchors, self._anchors_new, self._react = w[0:6], w[6:12], w[12:42].reshape(5, 6)
         ndof = self.act.mode.size
@@ -267,6 +305,9 @@ class RiderData:
                "ports": self._ports}
         out = {k: np.array(src[k] if k in src else getattr(self, k)) for k in STATE_ARRAYS}
         out.update(strength=act.strength, h_max=self.h_max, h_stable=self.h_stable,
+                   port_prev_ok=bool(self._port_prev_ok),
+                   port_prev_dt=float(self._port_prev_dt),
+                   implicit_contacts=bool(self.implicit_contacts),
                    steer_torque=float(self.steer_torque), steer_felt=float(self.steer_felt),
                    seat_penetration=float(self.seat_penetration))
         return out
@@ -303,6 +344,11 @@ def set_state(model: RiderModel, d: RiderData, state: dict) -> None:
     d.seat_penetration = float(state["seat_penetration"])
     d.h_max = float(state["h_max"])
     d.h_stable = None if state["h_stable"] is None else float(state["h_stable"])
+    d._port_prev[:] = arr("_port_prev")
+    d._port_acc[:] = arr("_port_acc")
+    d._port_prev_ok = bool(state["port_prev_ok"])
+    d._port_prev_dt = float(state["port_prev_dt"])
+    d.implicit_contacts = bool(state["implicit_contacts"])
     d.law_key = None
 
 
@@ -319,6 +365,7 @@ def check_views(model: RiderModel, d: RiderData) -> None:
             and np.array_equal(d._oM[j, 9:], pd.oMi[j].translation)
             and np.array_equal(d._liR[j].reshape(3, 3).T, pd.liMi[j].rotation)
             and np.array_equal(d._vJ[j], pd.v[j].vector)
+            and np.array_equal(d._aGF[j], pd.a_gf[j].vector)
         )
         d._fJ[j] = rng.normal(size=6)
         if not ok or not np.array_equal(d._fJ[j], d.fext[j].vector):
@@ -342,18 +389,19 @@ def set_strength(model: RiderModel, d: RiderData, strength: float) -> None:
 
 
 def stable_step(model: RiderModel, d: RiderData) -> float:
-    """s: ``stability.SAFETY`` times the smallest modal stability limit of the
-    semi-implicit Euler step at the data's configuration (``stability``)."""
+    """s: ``stability.SAFETY`` times the stability limit of the semi-implicit Euler
+    step of the body linearised at the data's configuration (``stability.step_limit``)."""
     from cosim.models.rider.body import RiderBody
-    from cosim.models.rider.stability import SAFETY, rider_limit
+    from cosim.models.rider.stability import step_limit
 
-    with one_thread():
-        return SAFETY * rider_limit(RiderBody.of(model, d))
+    return SAFETY * step_limit(RiderBody.of(model, d))
 
 
 def set_ports(d: RiderData, ports: PortKinematics) -> None:
-    """Port state for the next steps (world frame)."""
+    """Port state for the next steps (world frame); the ports' accelerations start
+    again from the next two steps (``step``)."""
     d._ports[:] = np.hstack((ports.r, ports.q, ports.v, ports.w))
+    d._port_prev_ok = False
 
 
 def set_velocity(model: RiderModel, d: RiderData, v_world: np.ndarray) -> None:
@@ -364,12 +412,13 @@ def set_velocity(model: RiderModel, d: RiderData, v_world: np.ndarray) -> None:
 
 
 def load_law(model: RiderModel, d: RiderData, h: float) -> None:
-    """The actuator gains of the kernel and the armature h D on the joint and wobbler
-    DOFs (implicit linear damping) of this data, refreshed when h, the strength or a
-    mode changed, and loaded into the shared Pinocchio model when another data's is
-    there (module doc)."""
+    """The actuator gains of the kernel, the armature h D on the joint and wobbler DOFs
+    and the grip and peg dampers' split into an explicit part (the kernel's law
+    vectors) and an implicit one (``_added_law``: h D), refreshed when h, the strength,
+    a mode or the scheme changed. At h = 0 (the continuous model: ``linear``) every
+    damper is explicit."""
     act = d.act
-    key = (h, act.strength, act.mode.tobytes())
+    key = (h, act.strength, act.mode.tobytes(), d.implicit_contacts)
     if key != d.law_key:
         d._gains[:] = (act.K, act.D, act.KI, act.p.torque_limit)
         arm = np.zeros(model.model.nv)
@@ -377,11 +426,38 @@ def load_law(model: RiderModel, d: RiderData, h: float) -> None:
         law = model.wob_law
         arm[model.wob_v] = h * np.hstack((law.k_d, law.kr_d))
         d.armature[:] = arm
+        implicit = (implicit_damping(model.params) if d.implicit_contacts and h > 0.0
+                    else np.zeros((5, 2)))
+        d._added_law[:] = h * implicit
+        grip, peg = model.params.grip, model.params.peg
+        d._grip_p[:] = law_vector(dataclasses.replace(
+            grip, D_t=grip.D_t - implicit[1, 0], D_r=grip.D_r - implicit[1, 1]))
+        d._peg_p[:] = law_vector(dataclasses.replace(
+            peg, D_n=peg.D_n - implicit[3, 0], D_t=peg.D_t - implicit[3, 0]))
         d.law_key = key
-        model.armature_of[0] = None
-    if model.armature_of[0] is not d.armature:
-        model.model.armature[:] = d.armature
-        model.armature_of[0] = d.armature
+        model.loaded_of[0] = None
+
+
+def load_step_model(model: RiderModel, d: RiderData) -> None:
+    """Load this data's armature and added inertias into ``model.step_model`` for its
+    ABA, when another data's or another law is loaded: a peg's added mass only while
+    its foot bears on it (the contact kernel gave it a force)."""
+    added = d._added
+    added[:] = d._added_law
+    for k in (3, 4):
+        if not d._react[k, 0:3].any():  # no force: the foot is off its peg
+            added[k] = 0.0
+    key = (id(d), d.law_key, added.tobytes())
+    if model.loaded_of[0] != key:
+        sm = model.step_model
+        sm.armature[:] = d.armature
+        base = model.model.inertias
+        for k in range(1, 5):
+            j = model.contact_joint[k]
+            m_a, c = added[k]
+            sm.inertias[j] = (base[j] + pin.Inertia(m_a, model.pts_local[k], c * np.eye(3))
+                              if m_a or c else base[j])
+        model.loaded_of[0] = key
 
 
 def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) -> np.ndarray:
@@ -391,8 +467,9 @@ def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) 
     Side results: ``_react`` (force and torque on the motorcycle at each port, world),
     ``tau``, ``fext`` (the contact wrenches in the joint frames), ``act.tau``,
     ``act.integ`` (advanced by h), ``seat_penetration`` and the anchors at the end of
-    the step (``_anchors_new``). One forwardKinematics, the two compiled kernels of
-    ``kernels``, one ABA."""
+    the step (``_anchors_new``). One forwardKinematics, the compiled kernels of
+    ``kernels``, one ABA on ``model.step_model`` (the implicit dampers' added
+    inertias: module doc)."""
     m, pd, q, v = model.model, d.pin_data, d.q, d.v
     pin.forwardKinematics(m, pd, q, v)
     load_law(model, d, h)
@@ -404,7 +481,15 @@ def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) 
     )  # fmt: skip
     if d.seat_penetration > 0.0 and model.seat_patch:
         seat_patch(model, d, s_ext)
-    return pin.aba(m, pd, q, v, d.tau, d.fext)
+    load_step_model(model, d)
+    if not d._added.any():
+        return pin.aba(model.step_model, pd, q, v, d.tau, d.fext)
+    cj, pts, g = model.contact_joints, model.pts_local, model.gravity
+    implicit_damper_preload(d._oM, d._fJ, cj, pts, d._port_acc, d._added, g)
+    a = pin.aba(model.step_model, pd, q, v, d.tau, d.fext)
+    implicit_damper_reactions(d._oM, d._vJ, d._aGF, cj, pts, d._ports, s_ext, d._port_acc,
+                              d._added, g, d._react)  # fmt: skip
+    return a
 
 
 def seat_patch(model: RiderModel, d: RiderData, s_ext: float = 0.0) -> None:
@@ -443,6 +528,22 @@ def steer_bias(model: RiderModel, d: RiderData) -> None:
     d.act.bias[model.arm_all] = tau[model.arm_all]
 
 
+def port_acceleration(d: RiderData, dt: float) -> None:
+    """The ports' accelerations (m/s^2, rad/s^2; world) over the last step, from their
+    velocities at its start and now (backward difference; 0 after the ports were set
+    anew, ``set_ports``), for the implicit dampers' relative acceleration; dt (s) is
+    the step about to be taken."""
+    vw = d._ports[:, 7:13]
+    if d._port_prev_ok and d._port_prev_dt > 0.0:
+        np.subtract(vw, d._port_prev, out=d._port_acc)
+        d._port_acc /= d._port_prev_dt
+    else:
+        d._port_acc[:] = 0.0
+    d._port_prev[:] = vw
+    d._port_prev_ok = True
+    d._port_prev_dt = dt
+
+
 def step(model: RiderModel, d: RiderData, dt: float,
          ports: PortKinematics | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Advance ``d`` by dt (s) with the ports moving as given at the step start
@@ -454,17 +555,16 @@ def step(model: RiderModel, d: RiderData, dt: float,
     """
     if ports is not None:
         set_ports(d, ports)
+    port_acceleration(d, dt)
     if d.steer_torque:
         steer_bias(model, d)
     elif d.act.bias[model.arm_all].any():
         d.act.bias[model.arm_all] = 0.0
-    n = max(1, math.ceil(dt / d.h_internal_max - 1e-9))
-    r = 1.0
-    if d.wobble_adaptive:
-        r = wobble_step_ratio(d.q, d.v, model.wob_q, model.wob_v, d._wob_coef, d._wob_exp,
-                              model.wob_law.mass6)
-    if r < 1.0:  # the hardening wobbling masses want a smaller step (their limit)
-        n = max(n, math.ceil(dt / (d.h_internal_max * r) - 1e-9))
+    h_max = d.h_internal_max
+    if d.wobble_adaptive:  # the hardening wobbling masses' limit at this state
+        h_max = min(h_max, SAFETY * wobble_step_limit(
+            d.q, d.v, model.wob_q, model.wob_v, d._wob_coef, d._wob_exp, model.wob_law.mass6))
+    n = max(1, math.ceil(dt / h_max - 1e-9))
     h = dt / n
     advance(model, d, acceleration(model, d, h), h)
     W = d._react.copy()

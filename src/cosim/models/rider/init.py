@@ -144,8 +144,11 @@ def static_equilibrium(
     backtracking line search) until the generalised force imbalance at v = 0,
     r = tau + J^T f_contact - g (N, N m), vanishes: static equilibrium of gravity, joint
     impedances, wobbling-mass springs and contacts with the ports at rest. At v = 0 the
-    seat's friction bristle holds the tangential load elastically. Returns max |r|."""
+    seat's friction bristle holds the tangential load elastically. The contact laws are
+    evaluated whole (no implicit part: ``data``, implicit contact dampers). Returns
+    max |r|."""
     m, d = body.model, body.data
+    implicit, body.implicit_contacts = body.implicit_contacts, False
     body.set_ports(ports)
     nv = m.nv
     zero = np.zeros(nv)
@@ -199,6 +202,7 @@ def static_equilibrium(
     body.q = q
     body.act.integ = integ
     body.v = zero.copy()
+    body.implicit_contacts = implicit
     return float(np.abs(r).max())
 
 

@@ -249,19 +249,19 @@ def generalised_forces(
 
 
 @njit
-def wobble_step_ratio(
+def wobble_step_limit(
     q: np.ndarray, v: np.ndarray, wob_q: np.ndarray, wob_v: np.ndarray,
     wob_coef: np.ndarray, wob_exp: np.ndarray, mass6: np.ndarray,
 ) -> float:  # fmt: skip
-    """The smallest over the wobbling masses' axes of h_local / h_linear: the stability
-    limit (``stability.element_limit``) of the element with its incremental stiffness
+    """The smallest over the wobbling masses' axes of the stability limit (s,
+    ``stability.element_limit``) of the element with its incremental stiffness
     c + Se_c c_nl |X|^(Se_c - 1) and explicit damping Se_d d_nl |V|^(Se_d - 1) at the
     current state (|X|, |V| the norms of the translation, Gibbs vector and their rates;
-    the linear damping d implicit) over that of the linear element; 1 at most. Below 1
-    when the hardening springs or the velocity-squared dampers (``generalised_forces``)
-    stiffen the law beyond the linear one the internal step was chosen for."""
+    the linear damping d implicit): the hardening springs and velocity-squared dampers
+    (``generalised_forces``) lower it below the linear laws' limit at large deflections
+    and rates."""
     ect, ecr, edt, edr = wob_exp[0], wob_exp[1], wob_exp[2], wob_exp[3]
-    ratio = 1.0
+    limit = math.inf
     for k in range(wob_q.shape[0]):
         iq, iv = wob_q[k], wob_v[k]
         s = 2.0 / q[iq[6]]
@@ -281,10 +281,9 @@ def wobble_step_ratio(
             m = mass6[k, b]
             dl = ce - d
             h_loc = 4.0 * m / (dl + math.sqrt(dl * dl + 4.0 * kk * m))
-            h_lin = 4.0 * m / (-d + math.sqrt(d * d + 4.0 * c * m))
-            if h_loc < ratio * h_lin:
-                ratio = h_loc / h_lin
-    return ratio
+            if h_loc < limit:
+                limit = h_loc
+    return limit
 
 
 @njit
@@ -590,3 +589,82 @@ def _exp3(x: float, y: float, z: float) -> np.ndarray:
     if a < 1e-12:
         return np.eye(3) + K
     return np.eye(3) + (math.sin(a) / a) * K + ((1.0 - math.cos(a)) / (a * a)) * (K @ K)
+
+
+@njit
+def implicit_damper_preload(oM: np.ndarray, fJ: np.ndarray, joints: np.ndarray,
+                            points: np.ndarray, port_acc: np.ndarray, added: np.ndarray,
+                            g: np.ndarray) -> None:  # fmt: skip
+    """The external wrench that turns the added inertias of the implicit contact
+    dampers (``data``, module doc) into those dampers: the ABA with a point mass m_a =
+    h D at the contact point and a rotational inertia c = h D_r about it adds -m_a (a_p
+    - g) and -c alpha to the body; the damper's implicit part is -m_a (a_p - a_port)
+    and -c (alpha - alpha_port). This adds the difference, m_a (a_port - g) at the
+    point and c alpha_port, to fJ (6,: force, torque about the joint origin, joint
+    frame) of every contact row k with an added inertia.
+
+    joints (5,), points (5, 3): the contact joints and body points (joint frames, m);
+    port_acc (5, 6): the ports' accelerations (m/s^2, rad/s^2; world); added (5, 2):
+    m_a (kg) and c (kg m^2) per contact row; g (3,): gravity (m/s^2, world)."""
+    for k in range(5):
+        m_a, c = added[k, 0], added[k, 1]
+        if m_a == 0.0 and c == 0.0:
+            continue
+        j = joints[k]
+        fx = m_a * (port_acc[k, 0] - g[0])
+        fy = m_a * (port_acc[k, 1] - g[1])
+        fz = m_a * (port_acc[k, 2] - g[2])
+        tx, ty, tz = c * port_acc[k, 3], c * port_acc[k, 4], c * port_acc[k, 5]
+        # world -> joint frame: R^T (R column b = oM[j, 3 b : 3 b + 3])
+        f = np.empty(3)
+        t = np.empty(3)
+        for b in range(3):
+            f[b] = oM[j, 3 * b] * fx + oM[j, 3 * b + 1] * fy + oM[j, 3 * b + 2] * fz
+            t[b] = oM[j, 3 * b] * tx + oM[j, 3 * b + 1] * ty + oM[j, 3 * b + 2] * tz
+        px, py, pz = points[k, 0], points[k, 1], points[k, 2]
+        fJ[j, 0] += f[0]
+        fJ[j, 1] += f[1]
+        fJ[j, 2] += f[2]
+        fJ[j, 3] += t[0] + py * f[2] - pz * f[1]
+        fJ[j, 4] += t[1] + pz * f[0] - px * f[2]
+        fJ[j, 5] += t[2] + px * f[1] - py * f[0]
+
+
+@njit
+def implicit_damper_reactions(oM: np.ndarray, vJ: np.ndarray, aJ: np.ndarray,
+                              joints: np.ndarray, points: np.ndarray, ports: np.ndarray,
+                              s_ext: float, port_acc: np.ndarray, added: np.ndarray,
+                              g: np.ndarray, react: np.ndarray) -> None:  # fmt: skip
+    """The implicit dampers' part of the contact wrenches, from the ABA's result, into
+    the port reactions: per contact row k with an added inertia (m_a, c) the force
+    F = -m_a (a_p - a_port) and torque T = -c (alpha - alpha_port) on the rider (world;
+    a_p the contact point's classical acceleration), so that react (5, 6: force and
+    torque about the port point on the motorcycle, world) gets -F and -(T + arm x F).
+
+    aJ (njoints, 6): Pinocchio's ``a_gf`` after the ABA (spatial acceleration minus
+    gravity, joint frames); ports (5, 13): the port rows, positions extrapolated by
+    s_ext (s); the other arguments as in ``implicit_damper_preload``."""
+    acc = np.empty(3)
+    for k in range(5):
+        m_a, c = added[k, 0], added[k, 1]
+        if m_a == 0.0 and c == 0.0:
+            continue
+        j = joints[k]
+        px, py, pz = points[k, 0], points[k, 1], points[k, 2]
+        _point_acceleration(vJ[j], aJ[j], px, py, pz, acc)  # a_p - g, joint frame
+        F = np.empty(3)
+        T = np.empty(3)
+        arm = np.empty(3)
+        for a in range(3):  # joint frame -> world: R row a = oM[j, a], oM[j, 3 + a], ...
+            ap = oM[j, a] * acc[0] + oM[j, 3 + a] * acc[1] + oM[j, 6 + a] * acc[2] + g[a]
+            al = oM[j, a] * aJ[j, 3] + oM[j, 3 + a] * aJ[j, 4] + oM[j, 6 + a] * aJ[j, 5]
+            F[a] = -m_a * (ap - port_acc[k, a])
+            T[a] = -c * (al - port_acc[k, 3 + a])
+            arm[a] = (oM[j, 9 + a] + oM[j, a] * px + oM[j, 3 + a] * py + oM[j, 6 + a] * pz
+                      - ports[k, a] - s_ext * ports[k, 7 + a])
+        react[k, 0] -= F[0]
+        react[k, 1] -= F[1]
+        react[k, 2] -= F[2]
+        react[k, 3] -= T[0] + arm[1] * F[2] - arm[2] * F[1]
+        react[k, 4] -= T[1] + arm[2] * F[0] - arm[0] * F[2]
+        react[k, 5] -= T[2] + arm[0] * F[1] - arm[1] * F[0]

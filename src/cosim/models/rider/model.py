@@ -82,7 +82,7 @@ def joint_index_maps(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarr
 @dataclass(frozen=True)
 class RiderModel:
     """Topology, mass properties, index maps and law constants of one rider (no state
-    but the armature loaded in ``model``, see ``data``). ``create_data`` gives a state,
+    but what a data loads into ``step_model``, see ``data``). ``create_data`` gives a state,
     ``step(data, dt)`` advances it."""
 
     anthro: Anthropometry
@@ -124,8 +124,15 @@ class RiderModel:
     #: (pelvis frame): the points of ``data.output_values``
     output_joints: np.ndarray = field(repr=False, default=None)
     output_points: np.ndarray = field(repr=False, default=None)
-    #: the data whose armature is loaded in ``model`` ([armature array] or [None])
-    armature_of: list = field(repr=False, compare=False, default_factory=lambda: [None])
+    #: the copy of ``model`` the step's ABA runs on: it carries the data's armature and
+    #: the added inertias of its implicit contact dampers (``data.load_step_model``);
+    #: ``model`` itself keeps the body's own mass properties and no armature
+    step_model: pin.Model = field(repr=False, default=None)
+    contact_joints: np.ndarray = field(repr=False, default=None)  #: ``contact_joint``
+    gravity: np.ndarray = field(repr=False, default=None)  #: (3,) m/s^2, world
+    #: the data whose armature and added inertias are loaded in ``step_model`` ([the
+    #: data's load key] or [None])
+    loaded_of: list = field(repr=False, compare=False, default_factory=lambda: [None])
 
     @property
     def mass(self) -> float:
@@ -329,4 +336,7 @@ def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
         output_joints=np.array([seg_joint["pelvis"], seg_joint["head"]]),
         output_points=np.array([np.asarray(anthro.segments["head"].com, float),
                                 seat_centre]),
+        step_model=pin.Model(m),
+        contact_joints=np.array(contact_joint, dtype=np.int64),
+        gravity=np.array(g, dtype=float),
     )

@@ -1,8 +1,9 @@
 """The rider body's internal step from the stability limit of its stiffest laws.
 
 The body integrates with semi-implicit (symplectic) Euler, the linear joint and
-wobbling-mass dampers implicit (armature h D, ``body.RiderBody``), every other law
-explicit: contact springs and dampers (grips eq. 3, seat eq. 4, pegs), joint PID
+wobbling-mass dampers implicit (armature h D, ``data``), the grips' rotational and the
+pegs' isotropic dampers implicit (added inertias, ``data``), every other law explicit:
+contact springs and the other contact dampers (grips eq. 3, seat eq. 4, pegs), joint PID
 stiffnesses, wobbling-mass springs. For one element of mass m, stiffness k, explicit
 damping c_e and implicit damping c_i the scheme
 
@@ -13,13 +14,15 @@ has the amplification matrix [[1 - h^2 k / mu, (m - h c_e) / mu], [-h^2 k / mu,
 
     k h^2 + 2 (c_e - c_i) h < 4 m                                   (``element_limit``)
 
-(c = 0: omega h < 2; k = 0: h < 2 m / c_e). For the body this is applied mode by mode
-(``rider_limit``): the laws are linearised at the settled posture into generalised
-stiffness K and damping matrices C_e (explicit) and C_i (implicit) with the contact
-point Jacobians (K = sum J^T k J), the generalised eigenproblem K phi = omega^2 M phi
-gives the modes, and each mode's m = 1, k = omega^2, c_e = phi^T C_e phi, c_i =
-phi^T C_i phi enter the scalar limit. The smallest over the modes, times a safety
-factor, is the internal step. Units SI; generalised coordinates Pinocchio's v.
+(c = 0: omega h < 2; k = 0: h < 2 m / c_e). For the body the laws are linearised at the
+settled posture into generalised stiffness K and damping matrices C_e (explicit) and
+C_i (implicit) with the contact point Jacobians (K = sum J^T k J), and the limit is
+where the spectral radius of the scheme's 2 nv x 2 nv amplification matrix reaches 1
+(``exact_limit``, bisected; ``step_limit``). Mode by mode (``rider_limit``: the
+generalised eigenproblem K phi = omega^2 M phi, each mode's m = 1, k = omega^2,
+c_e = phi^T C_e phi, c_i = phi^T C_i phi in the scalar limit) is cheaper but neglects
+the damping's coupling of the modes, which the implicit contact dampers (``data``) made
+large. Units SI; generalised coordinates Pinocchio's v.
 """
 
 from __future__ import annotations
@@ -31,12 +34,12 @@ import pinocchio as pin
 import scipy.linalg
 
 from cosim.models.mbs.blas import one_thread
+from cosim.models.rider.contacts import implicit_damping
 
-#: fraction of the modal stability limit used as the internal step: the modal estimate
-#: neglects the damping's coupling of the modes and the laws' nonlinearity (hardening
-#: wobbling masses, one-sided seat and pegs); measured on the rider grid the exact
-#: limit of the linearised body lies at 0.88-1.0 times the modal one (2.7-6.1 ms), and
-#: the grid sits 10 s at 0.95 of the modal limit (tests/unit/test_rider_stability.py)
+#: fraction of the linearised body's stability limit (``step_limit``) used as the
+#: internal step: the linearisation neglects the laws' nonlinearity (hardening wobbling
+#: masses, one-sided seat and pegs); the nonlinear body stays bounded at 0.95 of the
+#: limit and diverges at 1.2 (tests/unit/test_rider_stability.py)
 SAFETY = 0.8
 
 
@@ -79,7 +82,9 @@ def linearised_laws(body) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
     (without armature), the stiffness of the contacts (grips, seat normal and bristle,
     pegs, in the port frames' directions: the saddle and peg normals are taken as the
     world z of the port quaternions), joint actuators and wobbling-mass springs, the
-    explicit contact dampers, the implicit joint and wobbling-mass dampers."""
+    explicit contact dampers, the implicit joint and wobbling-mass dampers and the
+    implicit part of the grip and peg dampers (``data.implicit_damping``; with the
+    body's ``implicit_contacts``)."""
     m, d, q = body.model, body.data, body.q
     nv = m.nv
     M = pin.crba(m, d, q)
@@ -91,10 +96,15 @@ def linearised_laws(body) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
     ports = body._ports
     g, s, p = body.params.grip, body.seat, body.params.peg
     joints = rm.contact_joint
+    Ci = np.zeros((nv, nv))
+    # the grip and peg dampers' isotropic part taken implicitly (``data.load_law``)
+    implicit = implicit_damping(body.params) if body.implicit_contacts else np.zeros((5, 2))
     for k in (1, 2):  # grips: isotropic per axis, the frame does not matter
         J = _point_jacobian(m, d, joints[k], rm.hand_point[k - 1])
         K += g.C_t * J[:3].T @ J[:3] + g.C_r * J[3:].T @ J[3:]
-        Ce += g.D_t * J[:3].T @ J[:3] + g.D_r * J[3:].T @ J[3:]
+        Jt, Jr = J[:3].T @ J[:3], J[3:].T @ J[3:]
+        Ce += (g.D_t - implicit[k, 0]) * Jt + (g.D_r - implicit[k, 1]) * Jr
+        Ci += implicit[k, 0] * Jt + implicit[k, 1] * Jr
 
     def normal(row: int) -> np.ndarray:
         w, x, y, z = ports[row, 3:7] / np.linalg.norm(ports[row, 3:7])
@@ -113,9 +123,9 @@ def linearised_laws(body) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarra
         J = _point_jacobian(m, d, joints[k], rm.foot_point[k - 3])[:3]
         n = normal(k)
         K += plane(J, n, p.C_n, p.C_t)
-        Ce += plane(J, n, p.D_n, p.D_t)
+        Ce += plane(J, n, p.D_n - implicit[k, 0], p.D_t - implicit[k, 0])
+        Ci += implicit[k, 0] * J.T @ J
     act = body.act
-    Ci = np.zeros((nv, nv))
     K[rm.dof_v, rm.dof_v] += act.K
     Ci[rm.dof_v, rm.dof_v] += np.where(act.mode == 2, 0.0, act.D)
     Ce[rm.dof_v, rm.dof_v] += np.where(act.mode == 2, act.D, 0.0)
@@ -142,6 +152,17 @@ def rider_limit(body) -> float:
     """The smallest modal stability limit (s) of a ``RiderBody`` at its configuration
     and port state (``modal_limits`` of ``linearised_laws``)."""
     return float(modal_limits(*linearised_laws(body))[1].min())
+
+
+def step_limit(body, rtol: float = 0.02) -> float:
+    """The stability limit (s) of a ``RiderBody``'s step at its configuration and port
+    state, to rtol: ``exact_limit`` bracketed by 0.5 ms and 50 ms (eight eigenvalue
+    problems of the 286 x 286 amplification matrix, ~0.15 s). The modal estimate
+    (``rider_limit``) is no longer close: with the implicit contact dampers the
+    critical mode (elbows and thorax on the grips' explicit translational damper) is
+    coupled through the damping to modes that are damped implicitly (modal 16 ms,
+    exact 4.2 ms for the 50 kg rider at strength 0.5)."""
+    return exact_limit(body, lo=5e-4, hi=0.05, rtol=rtol)
 
 
 def exact_limit(body, lo: float = 1e-4, hi: float = 0.05, rtol: float = 1e-3) -> float:
