@@ -21,6 +21,7 @@ version) differs from the one recorded beside it in ``NAME.fmu.sha256``.
 from __future__ import annotations
 
 import ast
+import functools
 import hashlib
 import logging
 import os
@@ -31,7 +32,7 @@ import sys
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from importlib.metadata import version
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 import cosim
@@ -103,19 +104,24 @@ def default_build_dir() -> Path:
     return cache / "cosim" / "fmus"
 
 
-def find_sources(dirs: list[Path] | None = None) -> dict[str, FmuSource]:
-    """FMU scripts (``*.py`` not starting with ``_``) by name."""
-    sources: dict[str, FmuSource] = {}
+def source_scripts(dirs: list[Path] | None = None) -> dict[str, Path]:
+    """FMU script files (``*.py`` not starting with ``_``) by name, not read."""
+    scripts: dict[str, Path] = {}
     for d in dirs or default_source_dirs():
         for script in sorted(Path(d).glob("*.py")):
             if script.name.startswith("_"):
                 continue
-            if script.stem in sources:
+            if script.stem in scripts:
                 raise BuildError(f"two FMU scripts named '{script.stem}': pythonfmu runs all "
                                  f"FMUs in one interpreter, module names must be unique "
-                                 f"({sources[script.stem].script} and {script})")
-            sources[script.stem] = FmuSource.read(script)
-    return sources
+                                 f"({scripts[script.stem]} and {script})")
+            scripts[script.stem] = script
+    return scripts
+
+
+def find_sources(dirs: list[Path] | None = None) -> dict[str, FmuSource]:
+    """FMU scripts (``*.py`` not starting with ``_``) by name."""
+    return {name: FmuSource.read(script) for name, script in source_scripts(dirs).items()}
 
 
 def _package_files() -> list[tuple[str, Path]]:
@@ -134,7 +140,7 @@ def _package_files() -> list[tuple[str, Path]]:
 def content_hash(source: FmuSource) -> str:
     """SHA-256 over the script, its resources, the bundled package and the tool version."""
     h = hashlib.sha256()
-    h.update(f"pythonfmu {version('pythonfmu')}\n".encode())
+    h.update(f"pythonfmu {installed_version('pythonfmu')}\n".encode())
     h.update(requirements_text(source.requirements).encode())
     h.update(ENTRY_TEMPLATE.encode())
     entries = [(source.script.name, source.script)] + [(r.name, r) for r in source.resources]
@@ -183,18 +189,27 @@ def build_one(source: FmuSource, out_dir: Path, force: bool = False) -> Path:
     return target
 
 
+@functools.cache
+def installed_version(package: str) -> str | None:
+    """The installed version of ``package``, None if it is not installed. Looked up once
+    per process (a run resolves four FMUs, each checked against its pinned versions)."""
+    try:
+        return version(package)
+    except PackageNotFoundError:
+        return None
+
+
 def requirements_text(requirements: tuple[str, ...]) -> str:
     """``requirements.txt``: each bare package name pinned to its installed version (a
     name with a version specifier, or one not installed here, is written as given)."""
-    from importlib.metadata import PackageNotFoundError
-
     lines = []
     for req in requirements:
         if re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9._-]*", req):
-            try:
-                req = f"{req}=={version(req)}"
-            except PackageNotFoundError:
+            have = installed_version(req)
+            if have is None:
                 log.warning("requirement %s is not installed here: left unpinned", req)
+            else:
+                req = f"{req}=={have}"
         lines.append(req)
     return "".join(line + "\n" for line in lines)
 
@@ -282,17 +297,18 @@ def build_all(out_dir: Path | None = None, force: bool = False,
 
 def resolve_named_fmu(name: str, out_dir: Path | None = None) -> Path | None:
     """The built FMU for source ``name``, built first if missing or stale; None if unknown."""
-    try:
-        sources = find_sources()
+    try:  # only this FMU's script is read (a run resolves each of its FMUs)
+        script = source_scripts().get(name)
+        source = FmuSource.read(script) if script is not None else None
     except BuildError:
-        sources = {}
-    if name not in sources:
+        source = None
+    if source is None:
         return None
-    return build_one(sources[name], out_dir or default_build_dir())
+    return build_one(source, out_dir or default_build_dir())
 
 
 def known_fmu_names() -> list[str]:
     try:
-        return sorted(find_sources())
+        return sorted(source_scripts())
     except BuildError:
         return []

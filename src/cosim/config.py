@@ -156,10 +156,12 @@ def merge(base: Any, over: Any) -> Any:
 
 def load_raw(path: Path, _seen: tuple[Path, ...] = ()) -> LineDict:
     """Load a config file and the chain of configs it extends, merged."""
-    from cosim import ssp  # SSP 1.0 (.ssp, .ssd, unpacked folder) -> the same config tree
+    if not _seen and (Path(path).suffix.lower() in (".ssp", ".ssd") or Path(path).is_dir()):
+        from cosim import ssp  # SSP 1.0 (.ssp, .ssd, unpacked folder) -> the same config
+        # tree; imported only for such a path (with lxml, about 0.1 s)
 
-    if not _seen and ssp.is_ssp(path):
-        return ssp.load_raw(path)
+        if ssp.is_ssp(path):
+            return ssp.load_raw(path)
     path = Path(path).resolve()
     if path in _seen:
         chain = " -> ".join(str(p) for p in (*_seen, path))

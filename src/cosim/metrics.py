@@ -29,13 +29,16 @@ import logging
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from cosim.analysis import iso2631
 from cosim.errors import Problem
 from cosim.yamlio import LineDict, Where
+
+if TYPE_CHECKING:  # pandas is imported by the results, not to read a config
+    import pandas as pd
 
 STATS: dict[str, Callable[[np.ndarray], float]] = {
     "rms": lambda x: float(np.sqrt(np.mean(np.square(x)))),

@@ -39,7 +39,6 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-from scipy import signal as sps
 
 logger = logging.getLogger(__name__)
 
@@ -155,6 +154,8 @@ def internal_factor(name: str, fs: float) -> int:
 def digital_sos(name: str, fs: float) -> np.ndarray:
     """Second-order sections of the weighting at rate ``fs`` (Hz): each analogue section
     mapped by the bilinear transform prewarped at its corner frequency."""
+    from scipy import signal as sps  # scipy.signal takes ~1 s to import: only when filtering
+
     sos = []
     for _, num, den, wc in analogue_sections(weighting(name)):
         if wc >= np.pi * fs:
@@ -170,6 +171,8 @@ def digital_sos(name: str, fs: float) -> np.ndarray:
 def interpolator(factor: int) -> np.ndarray:
     """Linear-phase Kaiser low-pass for interpolation by ``factor``: flat to 0.8 and
     80 dB down from 1.2 times the input Nyquist frequency (odd length, unit DC gain)."""
+    from scipy import signal as sps
+
     numtaps, beta = sps.kaiserord(80.0, 2 * (1 - FLAT) / factor)
     numtaps += 1 - numtaps % 2
     return sps.firwin(numtaps, 1.0 / factor, window=("kaiser", beta))
@@ -220,6 +223,8 @@ def weight(a: Sequence[float] | np.ndarray, fs: float, name: str) -> np.ndarray:
                            f"(band to {w.band[1]:g} Hz needs fs >= {min_rate(w.name):g} Hz)")
     if not np.all(np.isfinite(x)):
         raise ComfortError("signal has non-finite values")
+    from scipy import signal as sps
+
     factor = internal_factor(w.name, fs)
     if factor > 1:
         x = sps.resample_poly(x, factor, 1, window=interpolator(factor))
