@@ -24,11 +24,20 @@ the rounds of the stepping loop's real-time factor (CPU seconds of this process 
 the first to the last step, read by an observer, and wall, the master's own loop
 timing), and of the set-up (loading the config, instantiation and initialisation: CPU
 seconds, and wall, run.json's ``setup_time_s``); ``--fresh`` adds the set-up of
-``cosim run`` in a new process (imports and loading the compiled kernels included).
-``--rider "female 1.52 50 0.5"`` runs one rider (repeatable). A run that ends early (a
-fall, a failure) is timed up to its end, and the table says where it ended.
+``cosim run`` in a new process (imports and loading the compiled kernels included)
+and the wait from that process's start to its first step (wall: from just before the
+process is started to just before its first step). ``--rider "female 1.52 50 0.5"``
+runs one rider (repeatable). A run that ends early (a fall, a failure) is timed up to
+its end, and the table says where it ended.
 
-Run: ``.venv/bin/python benchmarks/bench_ride.py [CONFIG] [--stop T] [--grid]``.
+``--startup``: only that wait, for two communication steps of CONFIG in new processes,
+``--repeat`` rounds interleaved over the ``--tree`` folders (each holding a ``cosim``
+package, run through PYTHONPATH: an older checkout against this one), medians and the
+range of the first-step wall and CPU seconds, split into the imports with the config
+and run.json's ``setup_time_s``; the load average at the start and the end.
+
+Run: ``.venv/bin/python benchmarks/bench_ride.py [CONFIG] [--stop T] [--grid [--fresh]]``
+or ``... --startup --repeat 7 --tree OLD/src --tree src``.
 """
 
 from __future__ import annotations
@@ -104,14 +113,91 @@ def clocked_run(config: Path, stop: float, out: Path, sets: list[str]) -> dict[s
             "setup_cpu": clock.started_cpu - cpu0, "simulated": meta["simulated_time_s"]}
 
 
-def fresh_setup(config: Path, sets: list[str], out: Path) -> float:
-    """Set-up wall seconds (run.json's ``setup_time_s``) of ``cosim run`` in a new
-    process for two communication steps: what a user waits for before the first step
-    (imports, loading the compiled kernels, instantiation and initialisation)."""
-    cmd = [sys.executable, "-m", "cosim.cli", "run", str(config), "--stop", "0.02",
-           "--out", str(out)] + [a for kv in sets for a in ("--set", kv)]
-    subprocess.run(cmd, check=False, capture_output=True)
-    return json.loads((out / "run.json").read_text())["setup_time_s"]
+#: the child of :func:`fresh_start`: ``cosim run`` (``cosim.cli.main``) with one more
+#: observer, called last before the stepping loop, that prints the process's monotonic
+#: clock and CPU seconds there. ``cosim.api`` is imported first to add it; ``cosim run``
+#: imports it (and everything it imports) before its first step anyway.
+CHILD = """
+import json, sys, time
+from cosim import api, cli
+from cosim.observers import Observer
+
+class FirstStep(Observer):
+    at = None
+    def started(self, t):
+        FirstStep.at = (time.monotonic(), time.process_time())
+
+_simulate = api.simulate
+def simulate(system, out=None, progress=False, observers=None, manipulators=None):
+    return _simulate(system, out, progress, [*(observers or []), FirstStep()], manipulators)
+api.simulate = simulate
+code = cli.main(sys.argv[1:])
+print("FIRST_STEP " + json.dumps(FirstStep.at))
+sys.exit(code)
+"""
+
+
+def fresh_start(config: Path, sets: list[str], out: Path, src: Path | None = None
+                ) -> dict[str, float]:
+    """``cosim run`` of ``config`` in a new process for two communication steps (``src``:
+    the ``cosim`` package's parent folder to run, through PYTHONPATH): what a user waits
+    for before the first step, in seconds: ``first_step`` wall from just before the
+    process is started to just before the first step (interpreter start, imports,
+    loading the config, the FMUs' set-up), ``first_step_cpu`` the CPU seconds of the
+    new process up to there, ``setup`` run.json's ``setup_time_s`` (instantiation and
+    initialisation of the FMUs, with their own imports and the compiled kernels'
+    loading) and ``before_setup`` the rest (interpreter, cosim's imports, the config)."""
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = str(src)
+    cmd = [sys.executable, "-c", CHILD, "run", str(config), "--stop", "0.02", "--out",
+           str(out), "--no-progress", "--no-plot"] + [a for kv in sets for a in ("--set", kv)]
+    t0 = time.monotonic()  # one system-wide clock (CLOCK_MONOTONIC) for both processes
+    proc = subprocess.run(cmd, check=False, capture_output=True, text=True, env=env)
+    line = next((ln for ln in proc.stdout.splitlines() if ln.startswith("FIRST_STEP ")), "")
+    if proc.returncode != 0 or not line:
+        raise SystemExit(f"{config}: cosim run failed in a new process: "
+                         f"{(proc.stderr or proc.stdout).strip()[-500:]}")
+    at, cpu = json.loads(line.split(" ", 1)[1])
+    setup = json.loads((out / "run.json").read_text())["setup_time_s"]
+    return {"first_step": at - t0, "first_step_cpu": cpu, "setup": setup,
+            "before_setup": at - t0 - setup}
+
+
+def fresh_setup(config: Path, sets: list[str], out: Path) -> tuple[float, float]:
+    """(run.json ``setup_time_s``, process start -> first step) wall seconds of ``cosim
+    run`` in a new process (:func:`fresh_start`)."""
+    r = fresh_start(config, sets, out)
+    return r["setup"], r["first_step"]
+
+
+def load_average() -> str:
+    return (f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())} on "
+            f"{os.cpu_count()} cores")
+
+
+def startup(config: Path, trees: list[Path], rounds: int) -> None:
+    """The ``--startup`` table: each tree's new-process start, interleaved over the
+    trees, ``rounds`` rounds, medians (and the spread, min-max)."""
+    rows: dict[Path, list[dict[str, float]]] = {t: [] for t in trees}
+    print(f"{config.name}: cosim run in a new process to its first step, {rounds} "
+          f"interleaved rounds; at the start {load_average()}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for t in trees:  # once each: compile the kernels or build the FMUs if needed
+            fresh_start(config, [], Path(tmp) / "warm", t)
+        for _ in range(rounds):
+            for t in trees:
+                rows[t].append(fresh_start(config, [], Path(tmp) / "run", t))
+    print(f"  at the end {load_average()}")
+    keys = (("first_step", "first step wall"), ("first_step_cpu", "first step CPU"),
+            ("before_setup", "imports+config"), ("setup", "set-up (run.json)"))
+    print(f"  {'tree':<34}" + "".join(f" {label:>20}" for _, label in keys))
+    for t, vals in rows.items():
+        cells = []
+        for k, _ in keys:
+            xs = [v[k] for v in vals]
+            cells.append(f"{statistics.median(xs):6.2f} ({min(xs):.2f}-{max(xs):.2f})")
+        print(f"  {str(t):<34}" + "".join(f" {c:>20}" for c in cells))
 
 
 def grid(config: Path, riders: list[tuple], stop: float, rounds: int, fresh: bool) -> None:
@@ -124,13 +210,13 @@ def grid(config: Path, riders: list[tuple], stop: float, rounds: int, fresh: boo
                 sets = rider_sets(r)
                 row = clocked_run(config, stop, Path(tmp) / "run", sets)
                 if fresh:
-                    row["fresh_setup"] = fresh_setup(config, sets, Path(tmp) / "fresh")
+                    row["fresh_setup"], row["first_step"] = fresh_setup(
+                        config, sets, Path(tmp) / "fresh")
                 rows[r].append(row)
     print(f"{config.name}: riders of the grid, {stop:g} s runs, medians of {rounds} "
-          f"interleaved rounds; load average "
-          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())} on {os.cpu_count()} cores")
+          f"interleaved rounds; {load_average()}")
     print(f"  {'rider':<26} {'loop CPU':>9} {'loop wall':>10} {'set-up CPU':>11} "
-          f"{'set-up wall':>12}" + (f" {'new process':>12}" if fresh else ""))
+          f"{'set-up wall':>12}" + (f" {'new process':>12} {'first step':>11}" if fresh else ""))
     med: dict[tuple, dict[str, float]] = {}
     for r, vals in rows.items():
         for v in vals:  # real-time factors of the time simulated (to a fall, if one)
@@ -141,12 +227,16 @@ def grid(config: Path, riders: list[tuple], stop: float, rounds: int, fresh: boo
         fell = "" if m["simulated"] >= stop - 1e-9 else f"  (ended at {m['simulated']:.2f} s)"
         print(f"  {name:<26} {m['rtf_cpu']:8.1f}x {m['rtf_wall']:9.1f}x "
               f"{m['setup_cpu']:9.2f} s {m['setup_wall']:10.2f} s"
-              + (f" {m['fresh_setup']:10.2f} s" if fresh else "") + fell)
+              + (f" {m['fresh_setup']:10.2f} s {m['first_step']:9.2f} s" if fresh else "")
+              + fell)
     worst = min(m["rtf_cpu"] for m in med.values())
     key = "fresh_setup" if fresh else "setup_wall"
     longest = max(m[key] for m in med.values())
     print(f"  slowest rider: {worst:.1f}x real time (loop CPU; goal >= 20x); longest set-up "
           f"{longest:.2f} s wall ({'new process' if fresh else 'in process'}; goal <= 1.5 s)")
+    if fresh:
+        print(f"  longest wait from the process start to the first step: "
+              f"{max(m['first_step'] for m in med.values()):.2f} s wall")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -158,11 +248,21 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--grid", action="store_true", help="every rider of the grid")
     ap.add_argument("--fresh", action="store_true",
                     help="--grid: also each rider's set-up in a new cosim run process")
+    ap.add_argument("--startup", action="store_true",
+                    help="only a new cosim run process's start to its first step "
+                         "(--repeat interleaved rounds over the --tree folders)")
+    ap.add_argument("--tree", action="append", type=Path, default=[],
+                    help="--startup: a folder holding the cosim package to run "
+                         "(PYTHONPATH; repeatable, e.g. an older checkout's src; "
+                         "default: the one imported here)")
     ap.add_argument("--rider", action="append", default=[],
                     help='one rider, "GENDER STATURE MASS STRENGTH" (repeatable)')
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.ERROR)
     config = Path(args.config)
+    if args.startup:
+        startup(config, args.tree or [Path(cosim.__file__).resolve().parents[1]], args.repeat)
+        return
     if args.grid or args.rider:
         riders = [(g, float(s), float(m), float(k)) for g, s, m, k in
                   (r.split() for r in args.rider)] or GRID

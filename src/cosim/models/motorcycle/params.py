@@ -274,5 +274,7 @@ def load_parameters(name_or_path: str, overrides: dict[str, Any] | None = None
             f"motorcycle parameter set {name_or_path!r} not found; shipped sets: "
             f"{available_sets()}")
     with open(path, encoding="utf-8") as fh:
-        data = yaml.safe_load(fh)
+        # libyaml's safe loader where PyYAML has it: the same document, parsed ~8x faster
+        # (the motorcycle FMU and the controller's arm map each read the set at set-up)
+        data = yaml.load(fh, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader))  # noqa: S506
     return parameters_from_dict(data, overrides, where=str(path))
