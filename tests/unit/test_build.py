@@ -92,3 +92,22 @@ def test_runtime_names_packages_installed_in_other_versions(tmp_path):
     (tmp_path / "requirements.txt").write_text(
         f"numpy==0.0.1\nscipy=={version('scipy')}\npyyaml\nno-such-package-here==1.0\n")
     assert version_mismatches(str(tmp_path)) == [f"numpy {version('numpy')} (built with 0.0.1)"]
+
+
+def test_a_named_fmu_resolves_from_its_own_script_alone(tmp_path, monkeypatch):
+    """A run resolves each named FMU from its script only: another script's problem (a
+    RESOURCES file missing) does not hide it, and the names list both."""
+    from cosim.build import known_fmu_names, resolve_named_fmu
+
+    src = tmp_path / "src"
+    src.mkdir()
+    shutil.copy(EXAMPLES / "bouncing_ball.py", src)
+    (src / "needs_table.py").write_text('RESOURCES = ["no_such_table.csv"]\n')
+    monkeypatch.setenv("COSIM_FMU_SOURCES", str(src))
+    with pytest.raises(BuildError, match="RESOURCES not found: .*no_such_table.csv"):
+        find_sources()
+    assert known_fmu_names() == ["bouncing_ball", "needs_table"]
+    built = resolve_named_fmu("bouncing_ball", tmp_path / "out")
+    assert built == tmp_path / "out" / "bouncing_ball.fmu" and built.is_file()
+    assert resolve_named_fmu("needs_table", tmp_path / "out") is None
+    assert resolve_named_fmu("no_such_fmu", tmp_path / "out") is None
