@@ -188,6 +188,7 @@ class RiderData:
         #: only while its foot bears on it: ``load_step_model``)
         self._added = np.zeros((5, 2))
         self._added_law = np.zeros((5, 2))  #: the same, every contact bearing
+        self._implicit_on = False  #: ``_added`` has an inertia
         #: the ports' (v, w) at the last step start, and their accelerations (m/s^2,
         #: rad/s^2, world) from the last two (0 until there are two: ``step``)
         self._port_prev = np.zeros((5, 6))
@@ -442,22 +443,26 @@ def load_step_model(model: RiderModel, d: RiderData) -> None:
     """Load this data's armature and added inertias into ``model.step_model`` for its
     ABA, when another data's or another law is loaded: a peg's added mass only while
     its foot bears on it (the contact kernel gave it a force)."""
+    r = d._react
+    bearing = (r[3, 2] != 0.0 or r[3, 0] != 0.0, r[4, 2] != 0.0 or r[4, 0] != 0.0)
+    key = (id(d), d.law_key, bearing)
+    if model.loaded_of[0] == key:
+        return
     added = d._added
     added[:] = d._added_law
-    for k in (3, 4):
-        if not d._react[k, 0:3].any():  # no force: the foot is off its peg
+    for k, on in zip((3, 4), bearing, strict=True):
+        if not on:  # no force: the foot is off its peg
             added[k] = 0.0
-    key = (id(d), d.law_key, added.tobytes())
-    if model.loaded_of[0] != key:
-        sm = model.step_model
-        sm.armature[:] = d.armature
-        base = model.model.inertias
-        for k in range(1, 5):
-            j = model.contact_joint[k]
-            m_a, c = added[k]
-            sm.inertias[j] = (base[j] + pin.Inertia(m_a, model.pts_local[k], c * np.eye(3))
-                              if m_a or c else base[j])
-        model.loaded_of[0] = key
+    sm = model.step_model
+    sm.armature[:] = d.armature
+    base = model.model.inertias
+    for k in range(1, 5):
+        j = model.contact_joint[k]
+        m_a, c = added[k]
+        sm.inertias[j] = (base[j] + pin.Inertia(m_a, model.pts_local[k], c * np.eye(3))
+                          if m_a or c else base[j])
+    d._implicit_on = bool(added.any())
+    model.loaded_of[0] = key
 
 
 def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) -> np.ndarray:
@@ -482,7 +487,7 @@ def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) 
     if d.seat_penetration > 0.0 and model.seat_patch:
         seat_patch(model, d, s_ext)
     load_step_model(model, d)
-    if not d._added.any():
+    if not d._implicit_on:
         return pin.aba(model.step_model, pd, q, v, d.tau, d.fext)
     cj, pts, g = model.contact_joints, model.pts_local, model.gravity
     implicit_damper_preload(d._oM, d._fJ, cj, pts, d._port_acc, d._added, g)
