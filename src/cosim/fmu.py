@@ -317,6 +317,8 @@ class FmuInstance:
         if status == PENDING:
             status = self._wait_for_step()
         self.step_seconds += perf_counter() - t0
+        if status == OK:
+            return
         if status == DISCARD and self._terminated():
             self._state = "discarded"
             self._problem = ""
@@ -391,7 +393,9 @@ class FmuInstance:
         call = self._call
 
         def invoke() -> None:
-            call(name, raw(*args))
+            status = raw(*args)
+            if status:  # anything but fmi2OK goes through the chokepoint
+                call(name, status)
 
         invoke.keep = keep  # type: ignore[attr-defined]
         return invoke

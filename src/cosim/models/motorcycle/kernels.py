@@ -322,6 +322,17 @@ def generalized_forces(K: np.ndarray, oMi: np.ndarray, q: np.ndarray,
 
 
 @njit
+def wheels_and_forces(K: np.ndarray, oMi: np.ndarray, vJ: np.ndarray, fext: np.ndarray,
+                      q: np.ndarray, v: np.ndarray, z: np.ndarray, W: np.ndarray,
+                      h_euler: float) -> bool:
+    """:func:`wheels_and_outputs` with ``h_step = h_euler`` and then
+    :func:`generalized_forces` on that evaluation, in one call (an Euler substep after
+    the forward kinematics of a new state)."""
+    wheels_and_outputs(K, oMi, vJ, fext, q, v, z, W, h_euler)
+    return generalized_forces(K, oMi, q, v, z, fext, W, h_euler)
+
+
+@njit
 def euler_velocity(v: np.ndarray, a: np.ndarray, h: float, dq: np.ndarray) -> None:
     """The velocity update of a semi-implicit Euler step: ``v += h a`` in place, then
     ``dq = h v`` (the configuration increment for ``pinocchio.integrate``)."""

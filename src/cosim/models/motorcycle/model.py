@@ -344,6 +344,7 @@ class MotorcycleModel:
         d = self.create_data()
         self.kinematics(d, d.q, d.v, d.z, 1e-3)
         kn.generalized_forces(self.K, d.oMi, d.q, d.v, d.z, d.fext_rows, d.W, 1e-3)
+        kn.wheels_and_forces(self.K, d.oMi, d.vJ, d.fext_rows, d.q, d.v, d.z, d.W, 1e-3)
         kn.euler_velocity(d.v, d.tau, 0.0, d.dq)
         kn.port_outputs(self.K, d.oMi, d.vJ, d.W)
 
@@ -419,15 +420,17 @@ class MotorcycleModel:
                 if z.dtype != np.float64 or not z.flags.c_contiguous or not z.flags.writeable:
                     z = np.array(z, dtype=np.float64)
                 d.checked_z = z
-            K, W, oMi, fext_rows, tau, fext, dq = (self.K, d.W, d.oMi, d.fext_rows, d.tau,
-                                                   d.fext, d.dq)
+            K, W, oMi, vJ, fext_rows, tau, fext, dq = (self.K, d.W, d.oMi, d.vJ, d.fext_rows,
+                                                       d.tau, d.fext, d.dq)
             forces, update = kn.generalized_forces, kn.euler_velocity
+            fresh = kn.wheels_and_forces
             for k in range(self.substeps):
                 # from the second substep on the evaluation was used (the forces kernel
-                # marks it so): evaluate afresh without asking the kernel first
+                # marks it so): the kinematics, tyres and forces afresh, in one call
                 if k or not forces(K, oMi, q, v, z, fext_rows, W, h):
-                    self._kinematics(d, q, v, z, h)
-                    forces(K, oMi, q, v, z, fext_rows, W, h)
+                    pin.forwardKinematics(pm, pd, q, v)
+                    fresh(K, oMi, vJ, fext_rows, q, v, z, W, h)
+                    d.tyres = d.tyre_views
                 update(v, pin.aba(pm, pd, q, v, tau, fext), h, dq)
                 q = pin.integrate(pm, q, dq)
         else:
