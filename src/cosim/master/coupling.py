@@ -128,6 +128,18 @@ class Coupling:
                                               array, gather))
             node.sources = list({self.nodes[lk.source].name: self.nodes[lk.source]
                                  for lk in into if lk.input.kind == "Real"}.values())
+        # every instance's Real inputs side by side in one vector, so that one take
+        # gathers the inputs of all of them (each block's ctypes array is a view on it)
+        real_blocks = [b for node in nodes for b in node.inputs if b.kind == "Real"]
+        self.real_inputs = np.zeros(sum(len(b.names) for b in real_blocks))
+        self.real_gather = np.concatenate([b.gather for b in real_blocks] or
+                                          [np.zeros(0, np.intp)])
+        start = 0
+        for b in real_blocks:
+            n = len(b.names)
+            b.values = (CTYPES["Real"] * n).from_buffer(self.real_inputs, 8 * start)
+            b.array = self.real_inputs[start:start + n]
+            start += n
         self._scratch = self.values["Real"].copy()
         self.keep_history = any(n.extrapolation for n in nodes)
         for node in nodes:

@@ -46,9 +46,11 @@ class Jacobi(Algorithm):
         """:meth:`do_step` of a single-rate system without extrapolation or strings."""
         puts, steps, gets = self._flat
         t, h = self.start + n * self.step, self.step
-        reals = self.coupling.values["Real"]
+        coupling = self.coupling
+        coupling.values["Real"].take(coupling.real_gather, out=coupling.real_inputs)
         for array, gather, vector, put in puts:
-            (reals if vector is None else vector).take(gather, out=array)
+            if vector is not None:  # Integer, Boolean (the Real inputs are gathered above)
+                vector.take(gather, out=array)
             put()
         for do_step in steps:
             do_step(t, h)
