@@ -73,6 +73,9 @@ def execute(system: System, out_dir: Path | None = None, progress: bool = False,
 
     ``observers`` and ``manipulators`` (see :mod:`cosim.observers`) are called after
     the built-in ones (recording, bonds, non-finite guard, progress; the scenario)."""
+    # a stop asked for from here on (a signal during the set-up too) ends the run at its
+    # next step; one asked for before (an earlier run's) does not
+    STOP.clear()
     extra_observers, extra_manipulators = list(observers or ()), list(manipulators or ())
     m = system.master
     if out_dir is not None:
@@ -118,7 +121,6 @@ def execute(system: System, out_dir: Path | None = None, progress: bool = False,
             hook.attach(view)
         for obs in observers:
             obs.started(m.start)
-        STOP.clear()
         t_loop = wallclock.perf_counter()
         for n in range(m.n_steps):
             if STOP.is_set():

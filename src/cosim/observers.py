@@ -19,8 +19,10 @@ from __future__ import annotations
 
 import functools
 import math
+import sys
 from typing import Any
 
+import numpy as np
 from tqdm import tqdm
 
 from cosim.bonds import BondMonitor, bond_banks
@@ -161,10 +163,19 @@ def _all_finite(values):  # compiled by _all_finite_kernel()
     return True
 
 
-@functools.cache
+def _all_finite_numpy(values):
+    return bool(np.isfinite(values).all())
+
+
 def _all_finite_kernel():
-    """:func:`_all_finite` compiled (numba, cached on disk): the guard's test at every
-    communication point in one call."""
+    """The guard's test at every communication point in one call: :func:`_all_finite`
+    compiled (numba, cached on disk) when numba is loaded already (the physics FMUs
+    load it), else numpy's (a system of other FMUs does not import numba for it)."""
+    return _compiled_all_finite() if "numba" in sys.modules else _all_finite_numpy
+
+
+@functools.cache
+def _compiled_all_finite():
     import numba
 
     return numba.njit(cache=True, nogil=True)(_all_finite)
