@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cosim.master.coupling import Coupling
+from cosim.master.jit import compiled
 from cosim.system import PortBond
 
 PAIRS = {"F": "v", "T": "w"}
@@ -93,11 +94,8 @@ def _accumulate(values, gather, last, acc, step, first):  # compiled by _kernel(
 
 @functools.cache
 def _kernel():
-    """:func:`_accumulate` compiled (numba, cached on disk; IEEE arithmetic, no
-    contraction into fused multiply-adds)."""
-    import numba
-
-    return numba.njit(cache=True, nogil=True, fastmath=False)(_accumulate)
+    """:func:`_accumulate` compiled (:func:`cosim.master.jit.compiled`)."""
+    return compiled(_accumulate)
 
 
 class BondBank:

@@ -28,6 +28,7 @@ from tqdm import tqdm
 from cosim.bonds import BondMonitor, bond_banks
 from cosim.errors import NonFiniteOutputError
 from cosim.master.coupling import Coupling, Node
+from cosim.master.jit import compiled
 from cosim.results import Recorder
 from cosim.system import System
 
@@ -176,9 +177,7 @@ def _all_finite_kernel():
 
 @functools.cache
 def _compiled_all_finite():
-    import numba
-
-    return numba.njit(cache=True, nogil=True)(_all_finite)
+    return compiled(_all_finite)
 
 
 class ProgressObserver(Observer):

@@ -1,0 +1,26 @@
+"""Compiling the master's per-step kernels (power bonds, non-finite guard) with numba.
+
+IEEE arithmetic (no ``fastmath``: no reassociation, no fused multiply-adds), so that a
+kernel gives the bits of the same operations in Python; cached on disk where numba
+finds a writable cache folder (beside the source, else the user cache), else compiled
+once per process. numba is imported when the first kernel is compiled.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from typing import Any
+
+log = logging.getLogger(__name__)
+
+
+def compiled(func: Callable[..., Any]) -> Callable[..., Any]:
+    """``func`` compiled by numba's nopython JIT (releasing the GIL)."""
+    import numba
+
+    try:
+        return numba.njit(cache=True, nogil=True, fastmath=False)(func)
+    except RuntimeError as exc:  # no writable cache folder
+        log.debug("%s: not cached (%s)", func.__name__, exc)
+        return numba.njit(cache=False, nogil=True, fastmath=False)(func)
