@@ -25,15 +25,22 @@ fmus:
       steer.kp: 300.0
       steer.kd: 20.0
       steer.u_max: 60.0
-      # the controller defaults (the steer-servo tuning on the motorcycle alone)
-      roll.kp: 1.0
+      # the roll loop: more rate damping than the controller defaults (1.0 / 0.2 / 0.3,
+      # the steer-servo tuning on the motorcycle alone), with which the heavier riders
+      # at strength 0.5 kept a 0.5 Hz roll limit cycle with their swaying upper body
+      # (the 80 kg rider 4.6 deg, r.m.s. 0.34 m) and the 100 kg rider fell at 11.5 s
+      # (the grid at kp 1.0-1.6 x kd 0.45-0.75 in docs/road_and_control.md)
+      roll.kp: 1.3
       roll.ki: 0.2
-      roll.kd: 0.3
+      roll.kd: 0.55
+      # the roll loop's output x (15 / v)^1.1: at 60 m/s the roll gain of the defaults
+      # (x (15 / v)^1 kept a 1.1 Hz roll limit cycle of 0.7 deg after the hip shake)
+      roll_speed_exponent: 1.1
       heading.kp: 0.9
       lateral.kp: 0.1
       lateral.ki: 0.02
       # above 20 m/s (outer_speed_ref): the lateral loop x (20 / v)^1, the heading loop
-      # x (v / 20)^3.5 (the angle mode's x (20 / v)^3 and x (v / 20)^1.5 left the 40 m/s
+      # x (v / 20)^3 (the angle mode's x (20 / v)^3 and x (v / 20)^1.5 left the 40 m/s
       # turn on R = 400 m oscillating laterally, r.m.s. 1.3 m; docs/road_and_control.md)
       lateral_speed_exponent: 1.0
-      heading_speed_exponent: 3.5
+      heading_speed_exponent: 3.0
