@@ -277,20 +277,27 @@ def test_circuit_for_every_rider(grid_rides, gender, stature, mass, strength):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("gender,stature,mass", [r for r in GRID
-                                                 if (*r, 0.5) not in FALLS and r[2] > 75.0])
-def test_weaker_rider_oscillates_more(grid_rides, gender, stature, mass):
+@pytest.mark.parametrize("gender,stature,mass", [r for r in GRID if r[2] > 75.0])
+def test_weaker_rider_oscillates_more_in_roll(grid_rides, gender, stature, mass):
     """The paper's trend (figures 11-12): the roll oscillation after the turn-in larger
     at strength 0.5 than at 2, for the riders of the grid above 75 kg, whose upper body
-    sways at 0.5 (measured: 0.71 against 0.39 deg, 0.48 against 0.40 deg, 0.46 against
-    0.43 deg); the lateral one too for the 80 kg and 100 kg riders (0.034 against 0.025
-    m, 0.027 against 0.026 m; the 78 kg rider 0.023 against 0.025 m). The 50-62 kg
-    riders show the reverse (table in docs/road_and_control.md)."""
+    sways at 0.5 (measured: 0.71 against 0.39 deg for the 80 kg rider, 0.48 against 0.40
+    for the 78 kg rider, 0.46 against 0.43 for the 100 kg rider). The 50-62 kg riders
+    show the reverse (table in docs/road_and_control.md)."""
     weak = turn_figures(grid_rides(gender, stature, mass, 0.5).data)
     strong = turn_figures(grid_rides(gender, stature, mass, 2.0).data)
     assert weak["roll_osc"] > strong["roll_osc"]
-    if mass != 78.0:
-        assert weak["lat_osc"] > strong["lat_osc"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gender,stature,mass", [r for r in GRID if r[2] >= 80.0])
+def test_weaker_rider_oscillates_more_laterally(grid_rides, gender, stature, mass):
+    """The same for the lateral oscillation, the 80 kg and 100 kg riders (measured:
+    0.034 against 0.025 m, 0.027 against 0.026 m; the 78 kg rider 0.023 against
+    0.025 m)."""
+    weak = turn_figures(grid_rides(gender, stature, mass, 0.5).data)
+    strong = turn_figures(grid_rides(gender, stature, mass, 2.0).data)
+    assert weak["lat_osc"] > strong["lat_osc"]
 
 
 @pytest.mark.slow
