@@ -50,7 +50,6 @@ from cosim.fmuvars import FmuAdapter, Group, Param, Signal
 from cosim.models.contract import ARM_DOFS, PORT_KINEMATICS, PORT_WRENCH, PORTS, port_variables
 from cosim.models.rider.body import PortKinematics
 from cosim.models.rider.body import RiderBody as RiderBodyPair
-from cosim.models.rider.comfort import neck_load
 from cosim.models.rider.data import angles_from_q, output_values, state_reason
 from cosim.models.rider.data import set_state as set_data_state
 from cosim.models.rider.init import initialise
@@ -198,7 +197,7 @@ class RiderBody(FmuAdapter):
         self._dof_out = slice(None) if order == list(range(len(DOFS))) else np.array(order)
         self._placed = False
         self._kinematics_at: np.ndarray | None = None
-        self._values = np.zeros(15)  #: ``_output_values``
+        self._values = np.zeros(21)  #: ``_output_values``
         self._data.steer_axis = steer_axis_local(p["caster"])
         self._comfort_at = self.output_index("seat_pelvis.a_x")
         a = self.output_index("anthropometry.female")
@@ -232,8 +231,8 @@ class RiderBody(FmuAdapter):
             self.end_simulation(reason)
 
     def _output_values(self) -> np.ndarray:
-        """(15,) the accelerations and CoM of both lazy output groups (body and comfort
-        outputs; ``data.output_values``), evaluated once per step."""
+        """(21,) the accelerations, CoM and neck load of both lazy output groups (body
+        and comfort outputs; ``data.output_values``), evaluated once per step."""
         d = self._data
         if self._kinematics_at is not d.q:  # q is replaced at every step
             output_values(self._model, d, self._values)
@@ -257,8 +256,7 @@ class RiderBody(FmuAdapter):
 
     def _comfort_outputs(self) -> None:
         n = self._comfort_at
-        self.y[n : n + 6] = self._output_values()[9:]  # the pelvis at the seat contact
-        self.y[n + 6 : n + 12] = neck_load(self._body)
+        self.y[n : n + 12] = self._output_values()[9:]  # the pelvis at the seat, the neck
 
     def get_state(self) -> dict:
         """The data's state (``RiderData.state``: every mutable quantity of the body)

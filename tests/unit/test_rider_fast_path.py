@@ -337,21 +337,22 @@ def test_packed_arrays_are_rebound_in_a_copy(riding) -> None:
 
 def test_output_kernel_equals_pinocchios_frame_accelerations(riding) -> None:
     """``data.output_values`` (compiled, one kernel for the body and comfort groups)
-    against ``data.outputs`` and ``comfort.seat_pelvis_acceleration`` (Pinocchio's
-    frame accelerations and centre of mass) with the saddle turned."""
+    against ``data.outputs``, ``comfort.seat_pelvis_acceleration`` (Pinocchio's frame
+    accelerations and centre of mass) and ``comfort.neck_load`` (Pinocchio's RNEA)
+    with the saddle turned."""
     from cosim.models.rider import data as rd
-    from cosim.models.rider.comfort import seat_pelvis_acceleration
+    from cosim.models.rider.comfort import neck_load, seat_pelvis_acceleration
 
     body = copy.deepcopy(riding[0])
     turn = pin.Quaternion(pin.exp3(np.array([0.1, -0.2, 0.3])))
     body._ports[0, 3:7] = [turn.w, turn.x, turn.y, turn.z]
     o = rd.outputs(body.rm, body.rider_data)
     ref = np.concatenate([o["pelvis_a"], o["head_a"], o["com"],
-                          seat_pelvis_acceleration(body)])
-    out = np.empty(15)
+                          seat_pelvis_acceleration(body), neck_load(body)])
+    out = np.empty(21)
     rd.output_values(body.rm, body.rider_data, out)
     assert np.abs(ref[:3]).max() > 0.1 and np.abs(ref[9:]).max() > 0.1  # moving
-    for k in range(5):  # per quantity, to rounding of its largest component
+    for k in range(7):  # per quantity, to rounding of its largest component
         part = slice(3 * k, 3 * k + 3)
         np.testing.assert_allclose(out[part], ref[part], rtol=0,
                                    atol=1e-14 * max(1.0, np.abs(ref[part]).max()))

@@ -668,3 +668,55 @@ def implicit_damper_reactions(oM: np.ndarray, vJ: np.ndarray, aJ: np.ndarray,
         react[k, 3] -= T[0] + arm[1] * F[2] - arm[2] * F[1]
         react[k, 4] -= T[1] + arm[2] * F[0] - arm[0] * F[2]
         react[k, 5] -= T[2] + arm[0] * F[1] - arm[1] * F[0]
+
+
+@njit
+def subtree_wrench(oM: np.ndarray, vJ: np.ndarray, aJ: np.ndarray, joints: np.ndarray,
+                   root: int, masses: np.ndarray, levers: np.ndarray,
+                   inertias: np.ndarray, g: np.ndarray, out: np.ndarray) -> None:  # fmt: skip
+    """The wrench the parent applies through joint ``root`` to the bodies of ``joints``
+    (the root's subtree, no external forces on it): Newton-Euler of each body from the
+    second-order forward kinematics (``oM``, ``vJ``, ``aJ``: placements, spatial
+    velocities and accelerations, layouts above), f = m (a_c - g) at its CoM c and
+    I alpha + omega x I omega about it, summed about the root's origin, into out (6,:
+    force N, torque N m; root joint frame). masses (nj,), levers (nj, 3), inertias
+    (nj, 3, 3): the joints' body masses (kg), CoMs (m) and rotational inertias about the
+    CoM (kg m^2), joint frames; g (3,) m/s^2, world. What Pinocchio's RNEA gives as
+    ``data.f[root]`` (``comfort.neck_load``, the test compares them)."""
+    acc = np.empty(3)
+    F = np.zeros(3)
+    T = np.zeros(3)
+    for i in range(joints.shape[0]):
+        j = joints[i]
+        m = masses[j]
+        cx, cy, cz = levers[j, 0], levers[j, 1], levers[j, 2]
+        _point_acceleration(vJ[j], aJ[j], cx, cy, cz, acc)  # CoM, joint frame
+        f = np.empty(3)
+        for a in range(3):  # gravity into the joint frame: R^T g
+            f[a] = m * (acc[a] - (oM[j, 3 * a] * g[0] + oM[j, 3 * a + 1] * g[1]
+                                  + oM[j, 3 * a + 2] * g[2]))
+        wx, wy, wz = vJ[j, 3], vJ[j, 4], vJ[j, 5]
+        Iw = inertias[j] @ vJ[j, 3:6]
+        Ia = inertias[j] @ aJ[j, 3:6]
+        t0 = Ia[0] + wy * Iw[2] - wz * Iw[1] + cy * f[2] - cz * f[1]
+        t1 = Ia[1] + wz * Iw[0] - wx * Iw[2] + cz * f[0] - cx * f[2]
+        t2 = Ia[2] + wx * Iw[1] - wy * Iw[0] + cx * f[1] - cy * f[0]
+        # world: R f, R t + (p_j - p_root) x R f
+        fw = np.empty(3)
+        tw = np.empty(3)
+        for a in range(3):
+            fw[a] = oM[j, a] * f[0] + oM[j, 3 + a] * f[1] + oM[j, 6 + a] * f[2]
+            tw[a] = oM[j, a] * t0 + oM[j, 3 + a] * t1 + oM[j, 6 + a] * t2
+        dx = oM[j, 9] - oM[root, 9]
+        dy = oM[j, 10] - oM[root, 10]
+        dz = oM[j, 11] - oM[root, 11]
+        F[0] += fw[0]
+        F[1] += fw[1]
+        F[2] += fw[2]
+        T[0] += tw[0] + dy * fw[2] - dz * fw[1]
+        T[1] += tw[1] + dz * fw[0] - dx * fw[2]
+        T[2] += tw[2] + dx * fw[1] - dy * fw[0]
+    for b in range(3):  # into the root frame: R_root^T
+        out[b] = oM[root, 3 * b] * F[0] + oM[root, 3 * b + 1] * F[1] + oM[root, 3 * b + 2] * F[2]
+        out[3 + b] = (oM[root, 3 * b] * T[0] + oM[root, 3 * b + 1] * T[1]
+                      + oM[root, 3 * b + 2] * T[2])

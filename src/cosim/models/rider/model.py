@@ -128,6 +128,10 @@ class RiderModel:
     #: the added inertias of its implicit contact dampers (``data.load_step_model``);
     #: ``model`` itself keeps the body's own mass properties and no armature
     step_model: pin.Model = field(repr=False, default=None)
+    #: (njoints, 3, 3) kg m^2: each joint's body rotational inertia about its CoM
+    body_inertias: np.ndarray = field(repr=False, default=None)
+    #: the neck joint and the joints of its subtree (neck, head, their wobbling masses)
+    neck_subtree: np.ndarray = field(repr=False, default=None)
     contact_joints: np.ndarray = field(repr=False, default=None)  #: ``contact_joint``
     gravity: np.ndarray = field(repr=False, default=None)  #: (3,) m/s^2, world
     #: the data whose armature and added inertias are loaded in ``step_model`` ([the
@@ -337,6 +341,8 @@ def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
         output_points=np.array([np.asarray(anthro.segments["head"].com, float),
                                 seat_centre]),
         step_model=pin.Model(m),
+        body_inertias=np.array([i.inertia for i in m.inertias]),
+        neck_subtree=np.array(m.subtrees[seg_joint["neck"]], dtype=np.int64),
         contact_joints=np.array(contact_joint, dtype=np.int64),
         gravity=np.array(g, dtype=float),
     )
