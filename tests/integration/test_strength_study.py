@@ -61,20 +61,21 @@ def test_early_ends_are_the_weakest_and_end_when_the_run_did(study, ride):
 
 
 def test_weaker_rider_oscillates_more(study):
-    """Figures 11-13's claim, where it holds: the weakest rider (strength 0.5) oscillates
-    more in roll after the turn-in (about the 1.5 s moving mean, and in what is left in
-    the last 5 s) and decays slower than every rider from strength 1 on, on both tracks.
-    Measured (docs/studies.md): circuit 2.35 deg (left 3.4 deg, decay 0.05 1/s) against
-    0.31-0.39 deg (left 0.003-0.020 deg, 0.78-1.05 1/s); crossover 0.84 deg (left 0.84
-    deg, 0.19 1/s) against 0.23-0.29 deg. Strength 0.75 lies within the strong riders'
-    spread and above 1 there is no further trend (not asserted)."""
+    """Figures 11-12's claim on the circuit, where it holds: the weakest rider (strength
+    0.5) overshoots more into the turn, oscillates more in roll after the turn-in
+    (about the 1.5 s moving mean, and in what is left in the last 5 s) and decays
+    slower than every rider from strength 1 on. Measured (docs/studies.md): first peak
+    2.53 against 1.93-1.96 deg, 0.48 against 0.35-0.40 deg, left 0.19 against
+    0.06-0.09 deg, decay 0.38 against 0.49-0.56 1/s. In the crossover (figure 13) the
+    roll loop's rate damping of the torque rides leaves no such trend (the weak rider
+    0.25 deg against 0.31-0.32 deg; not asserted)."""
     table, _ = study
-    for ride in (r.name for r in strength.RIDES):
-        by = rows(table, ride)
-        weak = by[min(strength.STRENGTHS)]
-        assert weak["status"] == "ok", (ride, weak["reason"])
-        for s in (s for s in strength.STRENGTHS if s >= 1.0):
-            strong = by[s]
-            assert weak["roll_osc_deg"] > strong["roll_osc_deg"], (ride, s)
-            assert weak["roll_late_deg"] > strong["roll_late_deg"], (ride, s)
-            assert weak["roll_decay_rate"] < strong["roll_decay_rate"], (ride, s)
+    by = rows(table, "circuit")
+    weak = by[min(strength.STRENGTHS)]
+    assert weak["status"] == "ok", weak["reason"]
+    for s in (s for s in strength.STRENGTHS if s >= 1.0):
+        strong = by[s]
+        assert weak["roll_first_peak_deg"] > strong["roll_first_peak_deg"], s
+        assert weak["roll_osc_deg"] > strong["roll_osc_deg"], s
+        assert weak["roll_late_deg"] > strong["roll_late_deg"], s
+        assert weak["roll_decay_rate"] < strong["roll_decay_rate"], s
