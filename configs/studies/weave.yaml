@@ -25,10 +25,10 @@ fmus:
     parameters:
       # the outer loops only hold the straight line: the angle mode's high-speed schedule
       # (lateral x (20 / v)^3, heading x (v / 20)^1.5). The torque rides' heading
-      # x (v / 20)^3.5, chosen for the 40 m/s turn, is a 47x heading gain at 60 m/s
-      # whose loop damps the weave itself (zeta +0.08 to +0.13 from strength 1 on,
-      # results/studies/weave/weave_outer_schedule.md): the study would measure the
-      # controller, not the rider's body
+      # x (v / 20)^3 (27x at 60 m/s; formerly ^3.5, 47x), chosen for the 40 m/s turn,
+      # is a heading loop that damps the weave itself (zeta +0.08 to +0.13 from
+      # strength 1 on with ^3.5, results/studies/weave/weave_outer_schedule.md): the
+      # study would measure the controller, not the rider's body
       lateral_speed_exponent: 3.0
       heading_speed_exponent: 1.5
       disturbance.start: 3.0
