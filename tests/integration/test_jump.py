@@ -91,8 +91,8 @@ def test_landed_without_a_fall_rider_back_on_the_saddle(jump):
     back at 12 m/s; the seat force is zero for 33 of the 39 airborne samples (the
     rider lifts off the saddle on pegs and grips) and is regained for good 0.14 s
     after touch-down, peak 4.5 kN (static 0.58 kN). In the last second the saddle, pegs
-    and grips carry the weight as before the jump (767 against 765 N), the saddle more
-    (618 against 579 N) and the pegs less (30 against 84 N): the feet settled
+    and grips carry the weight as before the jump (769 against 765 N), the saddle more
+    (628 against 579 N) and the pegs less (27 against 84 N): the feet settled
     differently on the pegs after the landing."""
     d, t, fl = jump
     f = fl[0]
