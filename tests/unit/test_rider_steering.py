@@ -48,6 +48,30 @@ def seated():
     return body
 
 
+def test_step_arm_torques_are_the_arm_torques(seated):
+    """The step's compiled couple (``data.steer_bias``: ``kernels.arm_couple_torques``
+    from Pinocchio's world-frame joint Jacobians) equals ``arm_torques`` (the point
+    Jacobians of the hands), on bars turned and moved off the rest ports."""
+    import copy
+
+    from cosim.models.rider.data import steer_bias
+
+    body = copy.deepcopy(seated)
+    turn = pin.Quaternion(pin.exp3(np.array([0.05, -0.1, 0.3])))
+    body._ports[1, 3:7] = [turn.w, turn.x, turn.y, turn.z]
+    body.q = pin.integrate(body.model, body.q, 0.02 * np.random.default_rng(5).normal(
+        size=body.model.nv))
+    body.steer_torque = 13.0
+    body.act.bias[:] = 0.0
+    steer_bias(body.rm, body.rider_data)
+    ref = arm_torques(body, 13.0, body._steer_axis_world)
+    arm = body.rm.arm_all
+    assert np.abs(ref[arm]).max() > 1.0
+    np.testing.assert_allclose(body.act.bias[arm], ref[arm], rtol=0,
+                               atol=1e-12 * np.abs(ref).max())  # fmt: skip
+    assert not np.delete(body.act.bias, arm).any()
+
+
 def test_arm_torques_do_the_grip_forces_virtual_work(seated):
     """tau . v = F . v_hand_left - F . v_hand_right for any arm motion v (v-space),
     the hand velocities by finite differences of the hand positions."""

@@ -74,6 +74,7 @@ from cosim.models.rider.contacts import (
 )
 from cosim.models.rider.kernels import (
     C_GAINS,
+    arm_couple_torques,
     body_outputs,
     constant_views,
     euler_advance,
@@ -87,7 +88,7 @@ from cosim.models.rider.kernels import (
     wobble_step_limit,
 )
 from cosim.models.rider.stability import SAFETY
-from cosim.models.rider.steering import arm_torques, felt_torque
+from cosim.models.rider.steering import felt_torque
 
 if TYPE_CHECKING:
     from cosim.models.rider.model import RiderModel
@@ -521,17 +522,18 @@ def advance(model: RiderModel, d: RiderData, a: np.ndarray, h: float) -> None:
 
 def steer_bias(model: RiderModel, d: RiderData) -> None:
     """The arm torques of ``steer_torque`` at the step start into ``act.bias``
-    (``steering.arm_torques`` about the steering axis turned with the left grip)."""
-    from cosim.models.rider.body import RiderBody
-
+    (``steering.arm_torques`` about the steering axis turned with the left grip;
+    compiled: ``kernels.arm_couple_torques``)."""
     # (Python floats: the same products as numpy's scalars, without their overhead)
     w, x, y, z = (d._ports[1, 3:7] / np.linalg.norm(d._ports[1, 3:7])).tolist()
     R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
                   [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
                   [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
     d._steer_axis_world = R @ d.steer_axis
-    tau = arm_torques(RiderBody.of(model, d), d.steer_torque, d._steer_axis_world)
-    d.act.bias[model.arm_all] = tau[model.arm_all]
+    pin.computeJointJacobians(model.model, d.pin_data, d.q)
+    hands = model.contact_joints[1:3]
+    arm_couple_torques(d.pin_data.J, d._oM, hands, model.hand_point, model.arm_v,
+                       model.arm_rows, d.steer_torque, d._steer_axis_world, d.act.bias)
 
 
 def port_acceleration(d: RiderData, dt: float) -> None:

@@ -720,3 +720,41 @@ def subtree_wrench(oM: np.ndarray, vJ: np.ndarray, aJ: np.ndarray, joints: np.nd
         out[b] = oM[root, 3 * b] * F[0] + oM[root, 3 * b + 1] * F[1] + oM[root, 3 * b + 2] * F[2]
         out[3 + b] = (oM[root, 3 * b] * T[0] + oM[root, 3 * b + 1] * T[1]
                       + oM[root, 3 * b + 2] * T[2])
+
+
+@njit
+def arm_couple_torques(J: np.ndarray, oM: np.ndarray, hands: np.ndarray,
+                       points: np.ndarray, cols: np.ndarray, rows: np.ndarray,
+                       torque: float, axis: np.ndarray, out: np.ndarray) -> None:  # fmt: skip
+    """``steering.arm_torques`` compiled (the test compares them): the couple of
+    ``torque`` (N m) about ``axis`` (unit, world) on the grip points, F = c (a x d) / 2
+    at the left and -F at the right (``steering.couple_forces``), held by each arm's
+    own DOFs, tau = Jp^T F. J (6, nv): Pinocchio's joint Jacobians in the world frame
+    (``data.J`` after ``computeJointJacobians``: linear part at the world origin);
+    hands (2,) the hand joints, points (2, 3) their grip points (joint frames, m);
+    cols (2, n), rows (2, n): per arm its DOFs' columns of v and their rows of out
+    (35,: ``rm.dof_names`` order, written at rows only)."""
+    p = np.empty((2, 3))
+    for k in range(2):
+        j = hands[k]
+        for a in range(3):
+            p[k, a] = (oM[j, 9 + a] + oM[j, a] * points[k, 0] + oM[j, 3 + a] * points[k, 1]
+                       + oM[j, 6 + a] * points[k, 2])
+    dx, dy, dz = p[0, 0] - p[1, 0], p[0, 1] - p[1, 1], p[0, 2] - p[1, 2]
+    ad = axis[0] * dx + axis[1] * dy + axis[2] * dz
+    d_perp2 = dx * dx + dy * dy + dz * dz - ad * ad
+    c = torque / d_perp2 if d_perp2 > 1e-12 else 0.0
+    fx = c * (axis[1] * dz - axis[2] * dy)
+    fy = c * (axis[2] * dx - axis[0] * dz)
+    fz = c * (axis[0] * dy - axis[1] * dx)
+    for k in range(2):
+        s = 1.0 if k == 0 else -1.0
+        px, py, pz = p[k, 0], p[k, 1], p[k, 2]
+        for i in range(cols.shape[1]):
+            col = cols[k, i]
+            wx, wy, wz = J[3, col], J[4, col], J[5, col]
+            # the point's velocity column: v_O + omega x p
+            vx = J[0, col] + wy * pz - wz * py
+            vy = J[1, col] + wz * px - wx * pz
+            vz = J[2, col] + wx * py - wy * px
+            out[rows[k, i]] = s * (vx * fx + vy * fy + vz * fz)

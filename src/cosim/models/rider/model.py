@@ -115,6 +115,9 @@ class RiderModel:
     defined_modes: np.ndarray = field(repr=False, default=None)  #: (35,) riding modes
     arm_dofs: dict = field(repr=False, default=None)  #: side -> shoulder, elbow, wrist DOFs
     arm_all: np.ndarray = field(repr=False, default=None)  #: both arms' DOFs
+    #: (2, n) the arms' DOFs (left, right): their columns of v, their rows of dof_names
+    arm_v: np.ndarray = field(repr=False, default=None)
+    arm_rows: np.ndarray = field(repr=False, default=None)
     lumbus: np.ndarray = field(repr=False, default=None)  #: the lumbus DOFs (x, y, z)
     actuator_params: ActuatorParams = field(repr=False, default=None)  #: table 4 per DOF
     #: (njoints,) kg and (njoints, 3) m: each joint's body mass and CoM (joint frame)
@@ -333,6 +336,8 @@ def build_model(anthro: Anthropometry, params: RiderParams) -> RiderModel:
         defined_modes=defined_modes,
         arm_dofs=arm_dofs,
         arm_all=np.concatenate([arm_dofs["left"], arm_dofs["right"]]),
+        arm_v=np.array([np.array(dof_v)[arm_dofs[s]] for s in ("left", "right")]),
+        arm_rows=np.array([arm_dofs[s] for s in ("left", "right")]),
         lumbus=lumbus,
         actuator_params=_actuator_params(tuple(ordered), params.integral_time),
         body_masses=np.array([i.mass for i in m.inertias]),
