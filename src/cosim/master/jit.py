@@ -16,11 +16,15 @@ log = logging.getLogger(__name__)
 
 
 def compiled(func: Callable[..., Any]) -> Callable[..., Any]:
-    """``func`` compiled by numba's nopython JIT (releasing the GIL)."""
+    """``func`` compiled with the project's options (``cosim.models.mbs.jit.njit``:
+    nopython, releasing the GIL, IEEE arithmetic, cached), uncached when no cache
+    folder is writable."""
     import numba
 
+    from cosim.models.mbs.jit import njit
+
     try:
-        return numba.njit(cache=True, nogil=True, fastmath=False)(func)
+        return njit(func)
     except RuntimeError as exc:  # no writable cache folder
         log.debug("%s: not cached (%s)", func.__name__, exc)
         return numba.njit(cache=False, nogil=True, fastmath=False)(func)

@@ -87,7 +87,7 @@ from cosim.models.rider.kernels import (
     subtree_wrench,
     wobble_step_limit,
 )
-from cosim.models.rider.stability import SAFETY
+from cosim.models.rider.stability import SAFETY, step_limit
 from cosim.models.rider.steering import felt_torque
 
 if TYPE_CHECKING:
@@ -194,8 +194,7 @@ class RiderData:
         #: the ports' (v, w) at the last step start, and their accelerations (m/s^2,
         #: rad/s^2, world) from the last two (0 until there are two: ``step``)
         self._port_prev = np.zeros((5, 6))
-        self._port_prev_ok = False
-        self._port_prev_dt = 0.0
+        self._port_prev_dt = 0.0  #: s since those velocities (0: none yet)
         self._port_acc = np.zeros((5, 6))
         self.port_F = np.zeros((5, 3))  #: N, force on the motorcycle at each port, world
         self.port_T = np.zeros((5, 3))  #: N m, torque on the motorcycle at each port, world
@@ -308,7 +307,6 @@ class RiderData:
                "ports": self._ports}
         out = {k: np.array(src[k] if k in src else getattr(self, k)) for k in STATE_ARRAYS}
         out.update(strength=act.strength, h_max=self.h_max, h_stable=self.h_stable,
-                   port_prev_ok=bool(self._port_prev_ok),
                    port_prev_dt=float(self._port_prev_dt),
                    implicit_contacts=bool(self.implicit_contacts),
                    steer_torque=float(self.steer_torque), steer_felt=float(self.steer_felt),
@@ -349,7 +347,6 @@ def set_state(model: RiderModel, d: RiderData, state: dict) -> None:
     d.h_stable = None if state["h_stable"] is None else float(state["h_stable"])
     d._port_prev[:] = arr("_port_prev")
     d._port_acc[:] = arr("_port_acc")
-    d._port_prev_ok = bool(state["port_prev_ok"])
     d._port_prev_dt = float(state["port_prev_dt"])
     d.implicit_contacts = bool(state["implicit_contacts"])
     d.law_key = None
@@ -395,7 +392,6 @@ def stable_step(model: RiderModel, d: RiderData) -> float:
     """s: ``stability.SAFETY`` times the stability limit of the semi-implicit Euler
     step of the body linearised at the data's configuration (``stability.step_limit``)."""
     from cosim.models.rider.body import RiderBody
-    from cosim.models.rider.stability import step_limit
 
     return SAFETY * step_limit(RiderBody.of(model, d))
 
@@ -404,7 +400,7 @@ def set_ports(d: RiderData, ports: PortKinematics) -> None:
     """Port state for the next steps (world frame); the ports' accelerations start
     again from the next two steps (``step``)."""
     d._ports[:] = np.hstack((ports.r, ports.q, ports.v, ports.w))
-    d._port_prev_ok = False
+    d._port_prev_dt = 0.0
 
 
 def set_velocity(model: RiderModel, d: RiderData, v_world: np.ndarray) -> None:
@@ -446,7 +442,8 @@ def load_step_model(model: RiderModel, d: RiderData) -> None:
     ABA, when another data's or another law is loaded: a peg's added mass only while
     its foot bears on it (the contact kernel gave it a force)."""
     r = d._react
-    bearing = (r[3, 2] != 0.0 or r[3, 0] != 0.0, r[4, 2] != 0.0 or r[4, 0] != 0.0)
+    bearing = (r[3, 0] != 0.0 or r[3, 1] != 0.0 or r[3, 2] != 0.0,
+               r[4, 0] != 0.0 or r[4, 1] != 0.0 or r[4, 2] != 0.0)
     key = (id(d), d.law_key, bearing)
     if model.loaded_of[0] == key:
         return
@@ -542,13 +539,12 @@ def port_acceleration(d: RiderData, dt: float) -> None:
     anew, ``set_ports``), for the implicit dampers' relative acceleration; dt (s) is
     the step about to be taken."""
     vw = d._ports[:, 7:13]
-    if d._port_prev_ok and d._port_prev_dt > 0.0:
+    if d._port_prev_dt > 0.0:
         np.subtract(vw, d._port_prev, out=d._port_acc)
         d._port_acc /= d._port_prev_dt
     else:
         d._port_acc[:] = 0.0
     d._port_prev[:] = vw
-    d._port_prev_ok = True
     d._port_prev_dt = dt
 
 

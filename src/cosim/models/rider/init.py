@@ -147,8 +147,17 @@ def static_equilibrium(
     seat's friction bristle holds the tangential load elastically. The contact laws are
     evaluated whole (no implicit part: ``data``, implicit contact dampers). Returns
     max |r|."""
-    m, d = body.model, body.data
     implicit, body.implicit_contacts = body.implicit_contacts, False
+    try:
+        return _newton_equilibrium(body, ports, tol, max_iter)
+    finally:
+        body.implicit_contacts = implicit
+
+
+def _newton_equilibrium(body: RiderBody, ports: PortKinematics, tol: float,
+                        max_iter: int) -> float:  # fmt: skip
+    """``static_equilibrium``'s iteration."""
+    m, d = body.model, body.data
     body.set_ports(ports)
     nv = m.nv
     zero = np.zeros(nv)
@@ -202,7 +211,6 @@ def static_equilibrium(
     body.q = q
     body.act.integ = integ
     body.v = zero.copy()
-    body.implicit_contacts = implicit
     return float(np.abs(r).max())
 
 
