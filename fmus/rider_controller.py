@@ -259,7 +259,7 @@ class RiderController(FmuAdapter):
 
     # -- stepping --------------------------------------------------------------------
     def _set_joint_outputs(self, steer: float) -> None:
-        self.y[I_SET:I_SET + len(SET_NAMES)] = self._map(steer)
+        self._map.into(steer, self.y[I_SET:I_SET + len(SET_NAMES)])
 
     def _set_disturbance(self, t: float) -> None:
         if self._dist_dirty:

@@ -369,3 +369,36 @@ def port_outputs(K: np.ndarray, oMi: np.ndarray, vJ: np.ndarray,
         W[o + 10] = a00 * wx + a01 * wy + a02 * wz
         W[o + 11] = a10 * wx + a11 * wy + a12 * wz
         W[o + 12] = a20 * wx + a21 * wy + a22 * wz
+
+
+#: the answers of :func:`fall_check`: no fall; a non-finite state; the roll beyond the
+#: limit; a footpeg below the road (``FALL_PEG + k`` for peg row k)
+FALL_NONE, FALL_NOT_FINITE, FALL_ROLL, FALL_PEG = 0, 1, 2, 3
+
+
+@njit
+def fall_check(q: np.ndarray, v: np.ndarray, z: np.ndarray, ground: float,
+               pegs: np.ndarray, roll_limit: float) -> tuple[int, float, float]:
+    """(answer, roll (rad), peg height (m, world)) of the fall test after a step: a
+    coordinate of ``q``, ``v`` or ``z`` not finite (``FALL_NOT_FINITE``); the main
+    frame's roll (from its quaternion, x y z w in ``q[3:7]``) beyond ``roll_limit``
+    (``FALL_ROLL``); a footpeg (``pegs``: k x 3, main frame, m) below ``ground``, the
+    road height at the rear contact (``FALL_PEG + k``, with the peg's height); else
+    ``FALL_NONE``. The operations of the plain-float test it replaced, in its order."""
+    for x in (q, v, z):
+        for i in range(x.shape[0]):
+            if not math.isfinite(x[i]):
+                return FALL_NOT_FINITE, 0.0, 0.0
+    qx, qy, qz, qw = q[3], q[4], q[5], q[6]
+    # the world z row of the rotation matrix of the unit quaternion
+    r20 = 2.0 * (qx * qz - qw * qy)
+    r21 = 2.0 * (qy * qz + qw * qx)
+    r22 = 1.0 - 2.0 * (qx * qx + qy * qy)
+    roll = math.asin(min(1.0, max(-1.0, r21)))  # as yrp_from_entries
+    if abs(roll) > roll_limit:
+        return FALL_ROLL, roll, 0.0
+    for k in range(pegs.shape[0]):
+        h = q[2] + r20 * pegs[k, 0] + r21 * pegs[k, 1] + r22 * pegs[k, 2]
+        if h < ground:
+            return FALL_PEG + k, roll, h
+    return FALL_NONE, roll, 0.0

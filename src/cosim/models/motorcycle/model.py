@@ -54,6 +54,9 @@ from cosim.models.motorcycle.params import Body, MotorcycleParams
 
 log = logging.getLogger(__name__)
 
+#: the frame convention of ``pinocchio.aba`` (its default, given: the call then skips
+#: the overload resolution of the default argument)
+_LOCAL = pin.Convention.LOCAL
 
 
 def _inertia(b: Body) -> np.ndarray:
@@ -264,10 +267,9 @@ class MotorcycleModel:
         lam = p.geometry.caster
         self.steer_axis = np.array([-math.sin(lam), 0.0, math.cos(lam)])
         self.port_local = {name: np.asarray(getattr(p.ports, name), float) for name in PORTS}
-        #: the footpegs in the main frame as plain floats (the per-step fall check)
-        self._peg_local = {n: tuple(float(c) for c in self.port_local[n])
-                           for n in ("peg_left", "peg_right")}
-        self._peg_items = tuple(self._peg_local.items())
+        #: the footpegs (m, main frame; rows in ``_peg_names`` order) of the fall check
+        self._peg_names = ("peg_left", "peg_right")
+        self._pegs = np.array([self.port_local[n] for n in self._peg_names], dtype=float)
         #: the kernels' constants, see :mod:`.kernels`
         self.K = kn.model_constants(self, PORTS, STEER_PORTS)
         self._warm_up()
@@ -347,6 +349,7 @@ class MotorcycleModel:
         kn.wheels_and_forces(self.K, d.oMi, d.vJ, d.fext_rows, d.q, d.v, d.z, d.W, 1e-3)
         kn.euler_velocity(d.v, d.tau, 0.0, d.dq)
         kn.port_outputs(self.K, d.oMi, d.vJ, d.W)
+        kn.fall_check(d.q, d.v, d.z, 0.0, self._pegs, self.fall_roll)
 
     # force elements --------------------------------------------------------------------
     def travels(self, q: np.ndarray, v: np.ndarray) -> tuple[float, float, float, float]:
@@ -423,7 +426,7 @@ class MotorcycleModel:
             K, W, oMi, vJ, fext_rows, tau, fext, dq = (self.K, d.W, d.oMi, d.vJ, d.fext_rows,
                                                        d.tau, d.fext, d.dq)
             forces, update = kn.generalized_forces, kn.euler_velocity
-            fresh = kn.wheels_and_forces
+            fresh, aba, local = kn.wheels_and_forces, pin.aba, _LOCAL
             for k in range(self.substeps):
                 # from the second substep on the evaluation was used (the forces kernel
                 # marks it so): the kinematics, tyres and forces afresh, in one call
@@ -431,7 +434,7 @@ class MotorcycleModel:
                     pin.forwardKinematics(pm, pd, q, v)
                     fresh(K, oMi, vJ, fext_rows, q, v, z, W, h)
                     d.tyres = d.tyre_views
-                update(v, pin.aba(pm, pd, q, v, tau, fext), h, dq)
+                update(v, aba(pm, pd, q, v, tau, fext, local), h, dq)
                 q = pin.integrate(pm, q, dq)
         else:
             def f(q, v, z):
@@ -480,28 +483,21 @@ class MotorcycleModel:
         tyre deflections) not finite (naming the first bad coordinate); the main frame's
         roll beyond :attr:`fall_roll`; or a footpeg (the frame's lowest lateral point)
         below the road height at the rear contact (the frame at the ground). Called
-        after every step: plain floats, no numpy reductions."""
-        q = d.q.tolist()
-        if not math.isfinite(sum(q) + sum(d.v.tolist()) + sum(d.z.tolist())):  # one test
+        after every step: one kernel call (:func:`.kernels.fall_check`)."""
+        answer, roll, z = kn.fall_check(d.q, d.v, d.z, d.road.item(1, 0), self._pegs,
+                                        self.fall_roll)
+        if answer == kn.FALL_NONE:
+            return None
+        if answer == kn.FALL_NOT_FINITE:
             for name, x in (("q", d.q), ("v", d.v), ("z", d.z)):
                 bad = np.flatnonzero(~np.isfinite(x))
                 if bad.size:
                     return f"state not finite at t = {t:.3f} s (first: {name}[{bad[0]}])"
-        qx, qy, qz, qw = q[3:7]  # main -> world, Pinocchio order
-        # the world z row of the rotation matrix of the unit quaternion
-        r20, r21, r22 = (2.0 * (qx * qz - qw * qy), 2.0 * (qy * qz + qw * qx),
-                         1.0 - 2.0 * (qx * qx + qy * qy))
-        roll = math.asin(min(1.0, max(-1.0, r21)))  # as yrp_from_entries
-        if abs(roll) > self.fall_roll:
+        if answer == kn.FALL_ROLL:
             return f"fell over at t = {t:.2f} s (roll {math.degrees(roll):.0f} deg)"
-        ground = d.road.item(1, 0)  # the road height at the rear contact
-        z0 = q[2]
-        for name, (px, py, pz) in self._peg_items:
-            z = z0 + r20 * px + r21 * py + r22 * pz
-            if z < ground:
-                return (f"frame at the ground at t = {t:.2f} s ({name} at z = {z:.3f} m, "
-                        f"roll {math.degrees(roll):.0f} deg)")
-        return None
+        name = self._peg_names[answer - kn.FALL_PEG]
+        return (f"frame at the ground at t = {t:.2f} s ({name} at z = {z:.3f} m, "
+                f"roll {math.degrees(roll):.0f} deg)")
 
     # mock-up: main frame fixed to the ground ----------------------------------------------
     def fixed_frame_acceleration(self, d: MotorcycleData, q: np.ndarray,
