@@ -24,7 +24,7 @@ from cosim.models.road.preview import PreviewParams, PreviewSensor
 from cosim.models.road.projection import project
 from cosim.models.road.track import load_road, resolve_track
 
-REQUIREMENTS = ["numpy", "scipy", "pyyaml"]
+REQUIREMENTS = ["numpy", "scipy", "pyyaml", "numba"]
 RESOURCES = ["../configs/tracks"]
 
 DEFAULT_TRACK = "segments: [{type: straight, length: 5000.0}]\nspeed: 15.0\n"

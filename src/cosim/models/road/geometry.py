@@ -14,23 +14,25 @@ check it against the Fresnel integrals (``scipy.special.fresnel``).
 
 Beyond either end the centre-line continues as a straight along the end tangent, so
 that a preview point past the end of the track is still defined.
+
+Both kinds evaluate their pose with the compiled kernels of :mod:`.kernels` on tables
+built here (``Centreline.arrays``), so that the closest-point search runs in one
+compiled call.
 """
 
 from __future__ import annotations
 
 import math
-from bisect import bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from cosim.models.road import kernels as kn
+
 __all__ = ["Segment", "SegmentTrack", "PointsTrack", "Centreline"]
 
-# Gauss-Legendre 4-point nodes and weights on [0, 1].
-_GL_X = tuple(0.5 * (1.0 + float(x)) for x in np.polynomial.legendre.leggauss(4)[0])
-_GL_W = tuple(0.5 * float(w) for w in np.polynomial.legendre.leggauss(4)[1])
-_KNOT_SPACING = 1.0  # m, clothoid quadrature knots
+_KINDS = {"straight": kn.STRAIGHT, "arc": kn.ARC, "clothoid": kn.CLOTHOID}
 _EPS_K = 1e-12  # 1/m, curvature treated as zero
 _EPS_DK = 1e-15  # 1/m^2, curvature rate treated as zero
 
@@ -60,63 +62,40 @@ class Segment:
         return "arc" if abs(self.k0) > _EPS_K else "straight"
 
 
-class _SegmentEval:
-    """Fast scalar evaluation of one segment (plain floats, math module)."""
+def _clothoid_knots(seg: Segment) -> np.ndarray:
+    """Quadrature knots of a clothoid every ``kernels.KNOT_SPACING`` m (and at its end):
+    rows (u, x, y) (m), positions by 4-point Gauss-Legendre quadrature per interval."""
+    n = max(1, math.ceil(seg.length / kn.KNOT_SPACING))
+    u = np.arange(n + 1) * kn.KNOT_SPACING
+    u[-1] = seg.length
+    a, b = u[:-1], u[1:]
+    h = b - a
+    w = a[:, None] + h[:, None] * kn.GL_X[None, :]
+    psi = seg.psi0 + seg.k0 * w + 0.5 * seg.dk * w * w
+    dx = (np.cos(psi) * kn.GL_W).sum(axis=1) * h
+    dy = (np.sin(psi) * kn.GL_W).sum(axis=1) * h
+    x = seg.x0 + np.concatenate(([0.0], np.cumsum(dx)))
+    y = seg.y0 + np.concatenate(([0.0], np.cumsum(dy)))
+    return np.column_stack([u, x, y])
 
-    __slots__ = ("seg", "kind", "knots_x", "knots_y", "_knot_u")
 
-    def __init__(self, seg: Segment):
-        self.seg = seg
-        self.kind = seg.kind
-        self.knots_x: list[float] = []
-        self.knots_y: list[float] = []
-        if self.kind == "clothoid":
-            self._build_knots()
+def _segment_end(seg: Segment) -> tuple[float, float, float, float]:
+    """(x, y (m, world), psi (rad), kappa (1/m)) at the end of one segment."""
+    table, knots = _segment_tables((seg,))
+    return kn._segment_pose(table[0], knots, seg.length)
 
-    def _build_knots(self) -> None:
-        seg = self.seg
-        n = max(1, math.ceil(seg.length / _KNOT_SPACING))
-        u = np.arange(n + 1) * _KNOT_SPACING
-        u[-1] = seg.length
-        a, b = u[:-1], u[1:]
-        h = b - a
-        gx = np.asarray(_GL_X)
-        gw = np.asarray(_GL_W)
-        w = a[:, None] + h[:, None] * gx[None, :]
-        psi = seg.psi0 + seg.k0 * w + 0.5 * seg.dk * w * w
-        dx = (np.cos(psi) * gw).sum(axis=1) * h
-        dy = (np.sin(psi) * gw).sum(axis=1) * h
-        self.knots_x = (seg.x0 + np.concatenate(([0.0], np.cumsum(dx)))).tolist()
-        self.knots_y = (seg.y0 + np.concatenate(([0.0], np.cumsum(dy)))).tolist()
-        self._knot_u = u.tolist()
 
-    def pose(self, u: float) -> tuple[float, float, float, float]:
-        """(x, y, psi, kappa) at local arc length ``u`` (may lie outside the segment)."""
-        seg = self.seg
-        if self.kind == "straight":
-            c, s = math.cos(seg.psi0), math.sin(seg.psi0)
-            return seg.x0 + u * c, seg.y0 + u * s, seg.psi0, 0.0
-        if self.kind == "arc":
-            k = seg.k0
-            psi = seg.psi0 + k * u
-            x = seg.x0 + (math.sin(psi) - math.sin(seg.psi0)) / k
-            y = seg.y0 - (math.cos(psi) - math.cos(seg.psi0)) / k
-            return x, y, psi, k
-        # clothoid: integrate from the nearest knot
-        i = int(u / _KNOT_SPACING + 0.5)
-        n = len(self.knots_x) - 1
-        i = 0 if i < 0 else (n if i > n else i)
-        ua = self._knot_u[i]
-        h = u - ua
-        k0, dk, p0 = seg.k0, seg.dk, seg.psi0
-        sx = sy = 0.0
-        for gx, gw in zip(_GL_X, _GL_W, strict=True):
-            w = ua + h * gx
-            p = p0 + k0 * w + 0.5 * dk * w * w
-            sx += gw * math.cos(p)
-            sy += gw * math.sin(p)
-        psi = p0 + k0 * u + 0.5 * dk * u * u
-        return self.knots_x[i] + h * sx, self.knots_y[i] + h * sy, psi, k0 + dk * u
+def _segment_tables(segments: Sequence[Segment]) -> tuple[np.ndarray, np.ndarray]:
+    """(table, knots) of :class:`kernels.TrackArrays` for a segment track."""
+    rows, knots, first = [], [], 0
+    for seg in segments:
+        kind = _KINDS[seg.kind]
+        k = _clothoid_knots(seg) if kind == kn.CLOTHOID else np.zeros((0, 3))
+        rows.append((seg.s_start, seg.length, seg.x0, seg.y0, seg.psi0, seg.k0, seg.dk,
+                     kind, first, len(k)))
+        knots.append(k)
+        first += len(k)
+    return np.array(rows, dtype=float), np.ascontiguousarray(np.concatenate(knots))
 
 
 class Centreline:
@@ -131,10 +110,13 @@ class Centreline:
     grid_spacing: float
     grid_s: np.ndarray
     grid_x: np.ndarray
+    #: the tables of the compiled pose and closest-point kernels
+    arrays: kn.TrackArrays
     grid_y: np.ndarray
 
-    def pose(self, s: float) -> tuple[float, float, float, float]:  # pragma: no cover
-        raise NotImplementedError
+    def pose(self, s: float) -> tuple[float, float, float, float]:
+        """(x, y (m, world), psi (rad), kappa (1/m)) at arc length ``s`` (m)."""
+        return kn.track_pose(*self.arrays, s)
 
     def _build_grid(self, spacing: float) -> None:
         n = max(2, math.ceil(self.length / spacing) + 1)
@@ -151,12 +133,12 @@ class SegmentTrack(Centreline):
         if not segments:
             raise ValueError("a track needs at least one segment")
         self.segments = tuple(segments)
-        self._evals = [_SegmentEval(seg) for seg in self.segments]
-        self._starts = [seg.s_start for seg in self.segments]
         last = self.segments[-1]
         self.length = last.s_start + last.length
-        x1, y1, psi1, _ = self._evals[-1].pose(last.length)
-        self._end = (x1, y1, psi1, math.cos(psi1), math.sin(psi1))
+        table, knots = _segment_tables(self.segments)
+        x1, y1, psi1, _ = kn._segment_pose(table[-1], knots, last.length)
+        end = np.array([self.length, x1, y1, psi1, math.cos(psi1), math.sin(psi1)])
+        self.arrays = kn.TrackArrays(kn.SEGMENTS, table, knots, end)
         self._build_grid(grid_spacing)
 
     @classmethod
@@ -176,23 +158,9 @@ class SegmentTrack(Centreline):
                 raise ValueError(f"segment {len(segs)}: length must be > 0, got {length}")
             seg = Segment(s, float(length), x, y, psi, float(k_a), (k_b - k_a) / length)
             segs.append(seg)
-            x, y, psi, _ = _SegmentEval(seg).pose(seg.length)
+            x, y, psi, _ = _segment_end(seg)
             s += seg.length
         return cls(segs, grid_spacing)
-
-    def pose(self, s: float) -> tuple[float, float, float, float]:
-        if s <= 0.0:
-            seg = self.segments[0]
-            if s < 0.0:
-                c, sn = math.cos(seg.psi0), math.sin(seg.psi0)
-                return seg.x0 + s * c, seg.y0 + s * sn, seg.psi0, 0.0
-            return self._evals[0].pose(0.0)
-        if s > self.length:
-            x1, y1, psi1, c, sn = self._end
-            u = s - self.length
-            return x1 + u * c, y1 + u * sn, psi1, 0.0
-        i = bisect_right(self._starts, s) - 1
-        return self._evals[i].pose(s - self._starts[i])
 
 
 class PointsTrack(Centreline):
@@ -231,27 +199,7 @@ class PointsTrack(Centreline):
         psi = np.unwrap(np.arctan2(dy, dx))
         kappa = (dx * ddy - dy * ddx) / speed**3
         self.length = float(s[-1])
-        self._s, self._x, self._y = s.tolist(), px.tolist(), py.tolist()
-        self._psi, self._k = psi.tolist(), kappa.tolist()
-        self._c, self._sn = np.cos(psi).tolist(), np.sin(psi).tolist()
+        table = np.column_stack([s, px, py, np.cos(psi), np.sin(psi), psi, kappa])
+        self.arrays = kn.TrackArrays(kn.POINTS, np.ascontiguousarray(table), np.zeros((0, 3)),
+                                     np.array([self.length]))
         self._build_grid(spacing)
-
-    def pose(self, s: float) -> tuple[float, float, float, float]:
-        S = self._s
-        if s <= 0.0 or s >= self.length:
-            j = 0 if s <= 0.0 else len(S) - 1
-            u = s - S[j]
-            return self._x[j] + u * self._c[j], self._y[j] + u * self._sn[j], self._psi[j], (
-                self._k[j] if u == 0.0 else 0.0)
-        i = bisect_right(S, s) - 1
-        h = S[i + 1] - S[i]
-        t = (s - S[i]) / h
-        t2, t3 = t * t, t * t * t
-        h00, h10, h01, h11 = 2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t, -2 * t3 + 3 * t2, t3 - t2
-        x = (h00 * self._x[i] + h10 * h * self._c[i] + h01 * self._x[i + 1]
-             + h11 * h * self._c[i + 1])
-        y = (h00 * self._y[i] + h10 * h * self._sn[i] + h01 * self._y[i + 1]
-             + h11 * h * self._sn[i + 1])
-        psi = self._psi[i] + t * (self._psi[i + 1] - self._psi[i])
-        k = self._k[i] + t * (self._k[i + 1] - self._k[i])
-        return x, y, psi, k

@@ -3,22 +3,23 @@
 For a point p (m, world x-y) the closest centre-line point c(s) satisfies
 f(s) = (p - c(s)) . t(s) = 0 with t the unit tangent; f'(s) = -(1 - kappa d), d the
 signed lateral offset (p - c) . n, n = (-sin psi, cos psi) the left normal. Newton's
-method on f from a warm start (the previous s) converges in one to three iterations at
-vehicle speeds; a coarse search over the centre-line grid, global or in a window around
-the warm start, gives the start when there is none or when Newton fails. The window
-keeps the answer on the current lap of a turn that overlaps itself (a held circle).
+method on f (compiled: :func:`.kernels.newton`) from a warm start (the previous s)
+converges in one to three iterations at vehicle speeds; a coarse search over the
+centre-line grid, global or in a window around the warm start, gives the start when
+there is none or when Newton fails. The window keeps the answer on the current lap of
+a turn that overlaps itself (a held circle).
 """
 
 from __future__ import annotations
 
 import logging
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
 from cosim.models.road.geometry import Centreline
+from cosim.models.road.kernels import newton
 
 __all__ = ["ProjectionParams", "Projection", "project"]
 
@@ -57,28 +58,9 @@ class Projection(NamedTuple):
 
 
 def _newton(track: Centreline, px: float, py: float, s: float, p: ProjectionParams):
-    """Newton iteration; returns (s, d, x, y, psi, kappa, converged)."""
-    pose = track.pose
-    step = math.inf
-    x = y = psi = k = d = 0.0
-    for _ in range(p.max_iter):
-        x, y, psi, k = pose(s)
-        c, sn = math.cos(psi), math.sin(psi)
-        ex, ey = px - x, py - y
-        f = ex * c + ey * sn
-        d = ey * c - ex * sn
-        den = 1.0 - k * d
-        if den < 0.05:  # beyond the centre of curvature: take a gradient-like step
-            den = 0.05
-        step = f / den
-        if step > p.max_step:
-            step = p.max_step
-        elif step < -p.max_step:
-            step = -p.max_step
-        s += step
-        if abs(step) < p.tol:
-            break
-    return s, d, x, y, psi, k, abs(step) < 1e-6
+    """Newton iteration (one compiled call, :func:`.kernels.newton`); returns (s, d, x,
+    y, psi, kappa, converged)."""
+    return newton(*track.arrays, px, py, s, p.tol, p.max_iter, p.max_step)
 
 
 def _coarse(track: Centreline, px: float, py: float, centre: float,
