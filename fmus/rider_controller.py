@@ -269,19 +269,17 @@ class RiderController(FmuAdapter):
 
     def step(self, current_time: float, step_size: float) -> None:
         i = self.u.tolist()
-        self._ctl.roll_offset = self.p["roll_offset"]
-        cmd = self._ctl.step(step_size, speed=i[_IN["speed"]],
-                             target_speed=i[_IN["target_speed"]], roll=i[_IN["roll"]],
-                             roll_rate=i[_IN["roll_rate"]],
-                             lateral_error=i[_IN["preview.lateral_error"]],
-                             heading_error=i[_IN["preview.heading_error"]],
-                             curvature=i[_IN["preview.curvature"]], steer=i[_IN["steer"]],
-                             steer_rate=i[_IN["steer_rate"]])
-        y = self._y_mv
-        y[I_CMD], y[I_CMD + 1] = cmd.drive_torque, cmd.roll_desired
-        y[I_CMD + 2], y[I_CMD + 3] = cmd.steer_desired, cmd.steer_command
-        y[I_CMD + 4] = cmd.steer_torque
-        self._set_joint_outputs(cmd.steer_command)
+        ctl = self._ctl
+        ctl.roll_offset = self.p["roll_offset"]
+        # the command straight into the outputs (drive_torque ... steer_torque)
+        ctl.step_into(self.y[I_CMD:I_CMD + 5], step_size, speed=i[_IN["speed"]],
+                      target_speed=i[_IN["target_speed"]], roll=i[_IN["roll"]],
+                      roll_rate=i[_IN["roll_rate"]],
+                      lateral_error=i[_IN["preview.lateral_error"]],
+                      heading_error=i[_IN["preview.heading_error"]],
+                      curvature=i[_IN["preview.curvature"]], steer=i[_IN["steer"]],
+                      steer_rate=i[_IN["steer_rate"]])
+        self._set_joint_outputs(self._y_mv[I_CMD + 3])
         self._set_disturbance(current_time + step_size)
 
     # -- FMU state (PID states besides the variables) --------------------------------

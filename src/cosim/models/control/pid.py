@@ -18,6 +18,9 @@ Anti-windup (Astrom & Hagglund, "Advanced PID Control", 2006, section 3.5):
   unsaturated output at the limit;
 - ``tt = None``: conditional integration (clamping): the integrator is not advanced
   while the output is saturated and the error drives it further into saturation.
+
+The update is a compiled kernel (:func:`pid_update`) on a loop's gains and state arrays
+(``G_*``, ``X_*``), so that a cascade of loops (:mod:`.rider`) runs in one compiled call.
 """
 
 from __future__ import annotations
@@ -25,7 +28,19 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["PIDGains", "PID"]
+import numpy as np
+
+from cosim.models.mbs.jit import njit
+
+__all__ = ["PIDGains", "PID", "pid_update"]
+
+#: a loop's gains array: kp, ki, kd, tf (s), u_min, u_max, tt (s; 0: clamping)
+G_KP, G_KI, G_KD, G_TF, G_U_MIN, G_U_MAX, G_TT = range(7)
+N_GAINS = 7
+#: a loop's state array: integral, filtered derivative, last error, whether there is a
+#: last error (1.0), the unsaturated output of the last update, whether it saturated
+X_INTEGRAL, X_D_STATE, X_E_LAST, X_HAS_LAST, X_U_UNSAT, X_SATURATED = range(6)
+N_STATE = 6
 
 
 @dataclass(frozen=True)
@@ -51,59 +66,98 @@ class PIDGains:
             raise ValueError(f"PID tracking time tt must be > 0 s or None, got {self.tt}")
 
 
+def gains_array(g: PIDGains) -> np.ndarray:
+    """The gains of ``g`` as :func:`pid_update` reads them (``G_*``)."""
+    return np.array([g.kp, g.ki, g.kd, g.tf, g.u_min, g.u_max,
+                     0.0 if g.tt is None else g.tt])
+
+
+@njit
+def pid_update(g: np.ndarray, x: np.ndarray, error: float, dt: float, rate: float,
+               has_rate: bool) -> float:
+    """One update of the loop with gains ``g`` and state ``x`` (updated in place) for
+    ``error`` over a step ``dt`` (s); with ``has_rate``, ``rate`` (e/s) replaces the
+    differenced error in the D term. Returns the saturated output (u)."""
+    integral = x[X_INTEGRAL] + g[G_KI] * error * dt
+    if has_rate:
+        d = g[G_KD] * rate
+    elif x[X_HAS_LAST] == 0.0:
+        d = 0.0
+    else:
+        d = (g[G_TF] * x[X_D_STATE] + g[G_KD] * (error - x[X_E_LAST])) / (g[G_TF] + dt)
+    x[X_D_STATE] = d
+    x[X_E_LAST] = error
+    x[X_HAS_LAST] = 1.0
+    u = g[G_KP] * error + integral + d
+    x[X_U_UNSAT] = u
+    u_max, u_min = g[G_U_MAX], g[G_U_MIN]
+    if u > u_max:
+        u_sat = u_max
+    elif u < u_min:
+        u_sat = u_min
+    else:
+        u_sat = u
+    saturated = u_sat != u
+    x[X_SATURATED] = 1.0 if saturated else 0.0
+    if saturated:
+        if g[G_TT] == 0.0:
+            # clamping: keep the old integral if the error pushes further out
+            if (u > u_max and error > 0.0) or (u < u_min and error < 0.0):
+                integral = x[X_INTEGRAL]
+        else:
+            integral += (u_sat - u) * min(1.0, dt / g[G_TT])
+    x[X_INTEGRAL] = integral
+    return u_sat
+
+
 class PID:
-    """One PID loop (state: integral, filtered derivative, last error)."""
+    """One PID loop (state: integral, filtered derivative, last error), on its gains and
+    state arrays (``arrays``: (gains, state) views to use, e.g. rows of a cascade's
+    tables; default: its own)."""
 
-    __slots__ = ("gains", "integral", "d_state", "e_last", "u_unsat", "saturated")
+    __slots__ = ("gains", "g", "x")
 
-    def __init__(self, gains: PIDGains, integral: float = 0.0):
+    def __init__(self, gains: PIDGains, integral: float = 0.0,
+                 arrays: tuple[np.ndarray, np.ndarray] | None = None):
         self.gains = gains
-        self.integral = integral
-        self.d_state = 0.0
-        self.e_last: float | None = None
-        self.u_unsat = 0.0
-        self.saturated = False
+        self.g, self.x = arrays if arrays is not None else (np.empty(N_GAINS),
+                                                            np.empty(N_STATE))
+        self.g[:] = gains_array(gains)
+        self.x[:] = 0.0
+        self.x[X_INTEGRAL] = integral
+
+    @property
+    def integral(self) -> float:
+        """The integrator's state (u)."""
+        return float(self.x[X_INTEGRAL])
+
+    @property
+    def u_unsat(self) -> float:
+        """The output of the last update before the limits (u)."""
+        return float(self.x[X_U_UNSAT])
+
+    @property
+    def saturated(self) -> bool:
+        """Whether the last update's output was limited."""
+        return bool(self.x[X_SATURATED])
 
     def reset(self, integral: float = 0.0) -> None:
         """Clear the state; ``integral`` (u) preloads the integrator (bumpless start)."""
-        self.integral = integral
-        self.d_state = 0.0
-        self.e_last = None
+        self.x[X_INTEGRAL] = integral
+        self.x[X_D_STATE] = 0.0
+        self.x[X_HAS_LAST] = 0.0
 
     def get_state(self) -> list[float | None]:
-        return [self.integral, self.d_state, self.e_last]
+        x = self.x.tolist()
+        return [x[X_INTEGRAL], x[X_D_STATE], x[X_E_LAST] if x[X_HAS_LAST] else None]
 
     def set_state(self, state: list[float | None]) -> None:
-        self.integral, self.d_state, self.e_last = state[0], state[1], state[2]
+        self.x[X_INTEGRAL], self.x[X_D_STATE] = state[0], state[1]
+        self.x[X_HAS_LAST] = 0.0 if state[2] is None else 1.0
+        self.x[X_E_LAST] = 0.0 if state[2] is None else state[2]
 
     def update(self, error: float, dt: float, rate: float | None = None) -> float:
         """Output for ``error`` over a step ``dt`` (s); ``rate`` (e/s) replaces the
         differenced error in the D term when given."""
-        g = self.gains
-        integral = self.integral + g.ki * error * dt
-        if rate is not None:
-            d = g.kd * rate
-        elif self.e_last is None:
-            d = 0.0
-        else:
-            d = (g.tf * self.d_state + g.kd * (error - self.e_last)) / (g.tf + dt)
-        self.d_state = d
-        self.e_last = error
-        u = g.kp * error + integral + d
-        self.u_unsat = u
-        if u > g.u_max:
-            u_sat = g.u_max
-        elif u < g.u_min:
-            u_sat = g.u_min
-        else:
-            u_sat = u
-        self.saturated = u_sat != u
-        if self.saturated:
-            if g.tt is None:
-                # clamping: keep the old integral if the error pushes further out
-                if (u > g.u_max and error > 0.0) or (u < g.u_min and error < 0.0):
-                    integral = self.integral
-            else:
-                integral += (u_sat - u) * min(1.0, dt / g.tt)
-        self.integral = integral
-        return u_sat
+        return pid_update(self.g, self.x, error, dt, 0.0 if rate is None else rate,
+                          rate is not None)

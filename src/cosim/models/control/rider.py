@@ -48,9 +48,21 @@ import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
-from cosim.models.control.pid import PID, PIDGains
+import numpy as np
 
-__all__ = ["RiderControlParams", "RiderCommand", "RiderControl"]
+from cosim.models.control.pid import G_KD, G_KI, G_KP, N_GAINS, N_STATE, PID, PIDGains, pid_update
+from cosim.models.mbs.jit import njit
+
+__all__ = ["RiderControlParams", "RiderCommand", "RiderControl", "cascade_step"]
+
+#: the cascade's parameter array (from :class:`RiderControlParams`; the roll offset is
+#: set per step)
+(P_ROLL_FF, P_STEER_FF, P_ROLL_MAX, P_STEER_MAX, P_GRAVITY, P_ROLL_SPEED_REF,
+ P_ROLL_SPEED_EXPONENT, P_TYRE_CROWN, P_COM_HEIGHT, P_HEADING_PREVIEW_TIME,
+ P_STEER_CMD_MAX, P_LATERAL_SPEED_EXPONENT, P_HEADING_SPEED_EXPONENT, P_OUTER_SPEED_REF,
+ P_TORQUE_MODE, P_STEER_TORQUE_MAX, P_ROLL_OFFSET) = range(17)
+#: the loops' rows in the cascade's gains and state tables
+L_SPEED, L_LATERAL, L_HEADING, L_ROLL, L_STEER = range(5)
 
 
 def _speed_gains() -> PIDGains:
@@ -126,21 +138,123 @@ class RiderCommand(NamedTuple):
     steer_torque: float = 0.0
 
 
+@njit
+def steady_roll(P: np.ndarray, speed: float, curvature: float) -> float:
+    """Steady-turn roll (rad, ISO sign: negative in a left turn) at ``speed`` (m/s) on
+    ``curvature`` (1/m): the point-mass roll phi0 = atan(v^2 kappa / g), plus
+    asin(t sin(phi0) / (h - t)) for tyres of cross-section radius t (Cossalter 2006,
+    4.1); ``P`` the cascade's parameters."""
+    phi0 = math.atan(speed * speed * curvature / P[P_GRAVITY])
+    t = P[P_TYRE_CROWN]
+    if t > 0.0:
+        phi0 += math.asin(t * math.sin(phi0) / (P[P_COM_HEIGHT] - t))
+    return -phi0
+
+
+@njit
+def cascade_step(P: np.ndarray, G: np.ndarray, X: np.ndarray, dt: float, speed: float,
+                 target_speed: float, roll: float, roll_rate: float, lateral_error: float,
+                 heading_error: float, curvature: float, steer: float, steer_rate: float,
+                 out: np.ndarray) -> None:
+    """One update of the speed loop and the preview -> roll -> steer cascade over ``dt``
+    (s) (inputs SI, module signs; ``P`` parameters, ``G``/``X`` the loops' gains and
+    states, rows ``L_*``): writes drive torque (N m), desired roll (rad), desired
+    steer (rad), steer command (rad) and steering torque (N m) into ``out``."""
+    torque = pid_update(G[L_SPEED], X[L_SPEED], target_speed - speed, dt, 0.0, False)
+    lat = pid_update(G[L_LATERAL], X[L_LATERAL], lateral_error, dt, 0.0, False)
+    if P[P_HEADING_PREVIEW_TIME]:
+        heading_error = heading_error - curvature * speed * P[P_HEADING_PREVIEW_TIME]
+    head = pid_update(G[L_HEADING], X[L_HEADING], heading_error, dt, 0.0, False)
+    ref = P[P_OUTER_SPEED_REF]
+    if speed > ref and ref > 0.0:
+        # outer loops on speed (the roll loop is slower there): the lateral loop
+        # softer; the heading error is about the lateral velocity over v, so its loop
+        # is scaled up with v to keep the damping it gives the lateral loop
+        ratio = ref / speed
+        if P[P_LATERAL_SPEED_EXPONENT]:
+            lat *= ratio ** P[P_LATERAL_SPEED_EXPONENT]
+        if P[P_HEADING_SPEED_EXPONENT]:
+            head *= ratio ** -P[P_HEADING_SPEED_EXPONENT]
+    roll_d = P[P_ROLL_FF] * steady_roll(P, speed, curvature) - lat - head + P[P_ROLL_OFFSET]
+    roll_max = P[P_ROLL_MAX]
+    if roll_d > roll_max:
+        roll_d = roll_max
+    elif roll_d < -roll_max:
+        roll_d = -roll_max
+    steer_d = pid_update(G[L_ROLL], X[L_ROLL], roll_d - roll, dt, -roll_rate, True)
+    if P[P_ROLL_SPEED_REF] > 0.0:
+        v = speed if speed > 3.0 else 3.0
+        steer_d *= (P[P_ROLL_SPEED_REF] / v) ** P[P_ROLL_SPEED_EXPONENT]
+    g = G[L_STEER]
+    servo = bool(g[G_KP] or g[G_KI] or g[G_KD])
+    torque_mode = P[P_TORQUE_MODE] != 0.0
+    lim = P[P_STEER_TORQUE_MAX]
+    out[0], out[1] = torque, roll_d
+    if torque_mode and not servo:
+        out[2], out[3] = steer, steer
+        out[4] = lim if steer_d > lim else (-lim if steer_d < -lim else steer_d)
+        return
+    if P[P_STEER_FF]:
+        v = speed if speed > 3.0 else 3.0
+        steer_d += P[P_STEER_FF] * P[P_GRAVITY] * math.tan(-roll_d) / (v * v)
+    steer_max = P[P_STEER_MAX]
+    if steer_d > steer_max:
+        steer_d = steer_max
+    elif steer_d < -steer_max:
+        steer_d = -steer_max
+    out[2] = steer_d
+    if torque_mode:  # the rider's torque from the steer error
+        tq = pid_update(g, X[L_STEER], steer_d - steer, dt, -steer_rate, True)
+        out[3] = steer
+        out[4] = lim if tq > lim else (-lim if tq < -lim else tq)
+        return
+    cmd = steer_d
+    if servo:
+        # the arms are a compliant torque source: their torque on the bars grows with
+        # the map angle minus the actual steer, so command relative to the steer
+        cmd = steer + pid_update(g, X[L_STEER], steer_d - steer, dt, -steer_rate, True)
+        cmd_max = P[P_STEER_CMD_MAX]
+        if cmd > cmd_max:
+            cmd = cmd_max
+        elif cmd < -cmd_max:
+            cmd = -cmd_max
+    out[3], out[4] = cmd, 0.0
+
+
+def _parameters(p: RiderControlParams) -> np.ndarray:
+    """The cascade's parameter array (``P_*``) of ``p``, roll offset 0."""
+    return np.array([p.roll_ff, p.steer_ff, p.roll_max, p.steer_max, p.gravity,
+                     p.roll_speed_ref, p.roll_speed_exponent, p.tyre_crown, p.com_height,
+                     p.heading_preview_time, p.steer_cmd_max, p.lateral_speed_exponent,
+                     p.heading_speed_exponent, p.outer_speed_ref,
+                     1.0 if p.steer_mode == "torque" else 0.0, p.steer_torque_max, 0.0],
+                    dtype=float)
+
+
 class RiderControl:
-    """The four PID loops and their composition (state in the PIDs)."""
+    """The five PID loops and their composition (state in the PIDs, whose arrays are
+    the rows of the cascade's tables: one compiled call per step, :func:`cascade_step`)."""
 
     def __init__(self, params: RiderControlParams = RiderControlParams()):
         if params.steer_mode not in ("angle", "torque"):
             raise ValueError(f"steer_mode must be 'angle' or 'torque', got "
                              f"{params.steer_mode!r}")
         self.params = params
-        self.speed_pid = PID(params.speed)
-        self.lateral_pid = PID(params.lateral)
-        self.heading_pid = PID(params.heading)
-        self.roll_pid = PID(params.roll)
-        self.steer_pid = PID(params.steer)
-        #: rad, added to the desired roll (a test input: roll steps on a straight)
-        self.roll_offset = 0.0
+        self._P = _parameters(params)
+        self._G, self._X = np.zeros((5, N_GAINS)), np.zeros((5, N_STATE))
+        loops = (params.speed, params.lateral, params.heading, params.roll, params.steer)
+        self.speed_pid, self.lateral_pid, self.heading_pid, self.roll_pid, self.steer_pid = (
+            PID(g, arrays=(self._G[k], self._X[k])) for k, g in enumerate(loops))
+        self._out = np.zeros(5)
+
+    @property
+    def roll_offset(self) -> float:
+        """rad, added to the desired roll (a test input: roll steps on a straight)."""
+        return float(self._P[P_ROLL_OFFSET])
+
+    @roll_offset.setter
+    def roll_offset(self, value: float) -> None:
+        self._P[P_ROLL_OFFSET] = value
 
     @property
     def pids(self) -> tuple[PID, PID, PID, PID, PID]:
@@ -158,14 +272,17 @@ class RiderControl:
             pid.set_state(st)
 
     def steady_roll(self, speed: float, curvature: float) -> float:
-        """Steady-turn roll (rad, ISO sign: negative in a left turn): the point-mass
-        roll phi0 = atan(v^2 kappa / g), plus asin(t sin(phi0) / (h - t)) for tyres of
-        cross-section radius t (Cossalter 2006, 4.1)."""
-        p = self.params
-        phi0 = math.atan(speed * speed * curvature / p.gravity)
-        if p.tyre_crown > 0.0:
-            phi0 += math.asin(p.tyre_crown * math.sin(phi0) / (p.com_height - p.tyre_crown))
-        return -phi0
+        """Steady-turn roll (rad, ISO sign: negative in a left turn): see
+        :func:`steady_roll`."""
+        return steady_roll(self._P, speed, curvature)
+
+    def step_into(self, out: np.ndarray, dt: float, *, speed: float, target_speed: float,
+                  roll: float, roll_rate: float, lateral_error: float, heading_error: float,
+                  curvature: float, steer: float = 0.0, steer_rate: float = 0.0) -> None:
+        """:meth:`step` writing the command into ``out`` (5 floats in
+        :class:`RiderCommand` order, e.g. a view of an FMU's output array)."""
+        cascade_step(self._P, self._G, self._X, dt, speed, target_speed, roll, roll_rate,
+                     lateral_error, heading_error, curvature, steer, steer_rate, out)
 
     def step(self, dt: float, *, speed: float, target_speed: float, roll: float,
              roll_rate: float, lateral_error: float, heading_error: float,
@@ -173,55 +290,8 @@ class RiderControl:
         """One controller update over ``dt`` s (inputs in SI units, module signs;
         ``steer`` and ``steer_rate``, rad and rad/s, the measured steer, feed the inner
         steer loop)."""
-        p = self.params
-        torque = self.speed_pid.update(target_speed - speed, dt)
-        lat = self.lateral_pid.update(lateral_error, dt)
-        if p.heading_preview_time:
-            heading_error = heading_error - curvature * speed * p.heading_preview_time
-        head = self.heading_pid.update(heading_error, dt)
-        if speed > p.outer_speed_ref > 0.0:
-            # outer loops on speed (the roll loop is slower there): the lateral loop
-            # softer; the heading error is about the lateral velocity over v, so its loop
-            # is scaled up with v to keep the damping it gives the lateral loop
-            ratio = p.outer_speed_ref / speed
-            if p.lateral_speed_exponent:
-                lat *= ratio ** p.lateral_speed_exponent
-            if p.heading_speed_exponent:
-                head *= ratio ** -p.heading_speed_exponent
-        roll_d = p.roll_ff * self.steady_roll(speed, curvature) - lat - head + self.roll_offset
-        if roll_d > p.roll_max:
-            roll_d = p.roll_max
-        elif roll_d < -p.roll_max:
-            roll_d = -p.roll_max
-        steer_d = self.roll_pid.update(roll_d - roll, dt, -roll_rate)
-        if p.roll_speed_ref > 0.0:
-            v = speed if speed > 3.0 else 3.0
-            steer_d *= (p.roll_speed_ref / v) ** p.roll_speed_exponent
-        g = p.steer
-        servo = bool(g.kp or g.ki or g.kd)
-        if p.steer_mode == "torque" and not servo:
-            lim = p.steer_torque_max
-            tq = lim if steer_d > lim else (-lim if steer_d < -lim else steer_d)
-            return RiderCommand(torque, roll_d, steer, steer, tq)
-        if p.steer_ff:
-            v = speed if speed > 3.0 else 3.0
-            steer_d += p.steer_ff * p.gravity * math.tan(-roll_d) / (v * v)
-        if steer_d > p.steer_max:
-            steer_d = p.steer_max
-        elif steer_d < -p.steer_max:
-            steer_d = -p.steer_max
-        cmd = steer_d
-        if p.steer_mode == "torque":  # the rider's torque from the steer error
-            lim = p.steer_torque_max
-            tq = self.steer_pid.update(steer_d - steer, dt, -steer_rate)
-            tq = lim if tq > lim else (-lim if tq < -lim else tq)
-            return RiderCommand(torque, roll_d, steer_d, steer, tq)
-        if servo:
-            # the arms are a compliant torque source: their torque on the bars grows with
-            # the map angle minus the actual steer, so command relative to the steer
-            cmd = steer + self.steer_pid.update(steer_d - steer, dt, -steer_rate)
-            if cmd > p.steer_cmd_max:
-                cmd = p.steer_cmd_max
-            elif cmd < -p.steer_cmd_max:
-                cmd = -p.steer_cmd_max
-        return RiderCommand(torque, roll_d, steer_d, cmd)
+        self.step_into(self._out, dt, speed=speed, target_speed=target_speed, roll=roll,
+                       roll_rate=roll_rate, lateral_error=lateral_error,
+                       heading_error=heading_error, curvature=curvature, steer=steer,
+                       steer_rate=steer_rate)
+        return RiderCommand(*self._out.tolist())
