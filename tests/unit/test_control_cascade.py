@@ -170,3 +170,29 @@ def test_outer_loops_scheduled_above_their_reference_speed():
         head = RiderControl(p).step(0.01, speed=v, lateral_error=0.0, heading_error=0.1, **kw)
         assert lat.roll_desired == pytest.approx(-0.1 * f_lat, rel=1e-12)
         assert head.roll_desired == pytest.approx(-0.09 * f_head, rel=1e-12)
+
+
+def test_torque_mode_from_the_roll_loop_or_the_steer_loop():
+    """Torque mode, steer loop off: the steering torque is the roll loop's output (a P
+    loop: kp (roll_d - roll), roll_d = 0 on a straight), clipped to +-steer_torque_max,
+    and desired steer and command are the measured steer. Steer loop on: the roll loop
+    gives a desired steer (clipped to steer_max) and the torque is kp_s (steer_d -
+    steer) - kd_s steer_rate, clipped."""
+    kw = dict(speed=15.0, target_speed=15.0, roll_rate=0.0, lateral_error=0.0,
+              heading_error=0.0, curvature=0.0, steer=0.02, steer_rate=0.5)
+    roll_p = PIDGains(kp=300.0, u_min=-1e9, u_max=1e9)
+    direct = RiderControlParams(roll=roll_p, steer_mode="torque", steer_torque_max=60.0)
+    for roll, torque in ((0.1, -30.0), (-0.05, 15.0), (0.3, -60.0), (-0.5, 60.0)):
+        cmd = RiderControl(direct).step(0.01, roll=roll, **kw)
+        assert cmd.steer_torque == pytest.approx(torque, rel=1e-12)
+        assert cmd.steer_desired == cmd.steer_command == 0.02
+        assert cmd.roll_desired == 0.0
+    servo = RiderControlParams(roll=PIDGains(kp=2.0, u_min=-1.0, u_max=1.0),
+                               steer=PIDGains(kp=300.0, kd=20.0, u_min=-1e9, u_max=1e9),
+                               steer_mode="torque", steer_torque_max=60.0, steer_max=0.4)
+    for roll, steer_d in ((0.05, -0.1), (0.3, -0.4)):
+        cmd = RiderControl(servo).step(0.01, roll=roll, **kw)
+        assert cmd.steer_desired == pytest.approx(steer_d, rel=1e-12)
+        expected = 300.0 * (steer_d - 0.02) - 20.0 * 0.5
+        assert cmd.steer_torque == pytest.approx(max(-60.0, min(60.0, expected)), rel=1e-12)
+        assert cmd.steer_command == 0.02

@@ -119,3 +119,16 @@ def test_map_extrapolates_along_the_end_tangents():
     assert m(0.2 + 1e-9) == pytest.approx(m(0.2 - 1e-9), abs=1e-8)
     assert m.derivative(0.2) == pytest.approx([2 * math.cos(0.4), 0.9 * 0.04 - 1,
                                                math.exp(0.2)], abs=2e-3)
+
+
+def test_into_writes_the_call_values_into_a_view_only():
+    """``into`` writes exactly the values of ``__call__`` into a slice of a larger array,
+    inside the range, at and beyond its ends, and leaves the rest of it alone."""
+    m = SteerJointMap.from_ik(smooth_ik, ("a", "b", "c"), (-0.2, 0.2), 21, extrapolate=True)
+    for steer in (-0.35, -0.2, -0.137, 0.0, 0.05, 0.2, 0.41):
+        buf = np.full(7, -7.0)
+        m.into(steer, buf[2:5])
+        assert buf[2:5].tolist() == m(steer)
+        assert buf[[0, 1, 5, 6]].tolist() == [-7.0] * 4
+    with pytest.raises(ValueError, match="steer command is NaN"):
+        m.into(math.nan, np.zeros(3))

@@ -128,3 +128,22 @@ def test_gains_validate():
         PIDGains(u_min=1, u_max=0)
     with pytest.raises(ValueError, match="tracking time tt must be > 0 s"):
         PIDGains(tt=0.0)
+
+
+def test_state_round_trip_continues_the_same_outputs():
+    """A loop's state (integral, filtered derivative, last error; none before the first
+    update) restored into a new loop gives the same outputs, bit for bit, as the loop
+    it came from; reset forgets the last error (no derivative kick after it)."""
+    gains = PIDGains(kp=1.5, ki=0.7, kd=0.2, tf=0.05, u_min=-1.0, u_max=1.0, tt=0.3)
+    a = PID(gains)
+    assert a.get_state() == [0.0, 0.0, None]
+    errors = np.sin(np.linspace(0.0, 6.0, 40)) * 2.0
+    for e in errors[:20]:
+        a.update(float(e), 0.01)
+    b = PID(gains)
+    b.set_state(a.get_state())
+    assert [a.update(float(e), 0.01) for e in errors[20:]] == [
+        b.update(float(e), 0.01) for e in errors[20:]]
+    a.reset(0.1)
+    assert a.get_state() == [0.1, 0.0, None]
+    assert a.update(0.5, 0.01) == pytest.approx(1.5 * 0.5 + 0.1 + 0.7 * 0.5 * 0.01)

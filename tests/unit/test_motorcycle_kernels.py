@@ -214,3 +214,42 @@ def test_inputs_live_in_the_workspace() -> None:
     assert d.inputs.tolist() == [100.0 + k for k in range(len(INPUTS))]
     assert d.W[kn.W_DRIVE] == d.drive_torque == 100.0
     assert d.road[1, 3] == 100.0 + list(INPUTS).index("road_rear.n_z")
+
+
+def test_fall_check_against_the_rotation_matrix() -> None:
+    """The fall test's roll and footpeg heights against Pinocchio's rotation matrix of
+    the quaternion (roll = asin R[2, 1], peg height = q_z + (R p)_z), its answers at
+    both sides of the limits, and a non-finite state."""
+    rng = np.random.default_rng(7)
+    model = MotorcycleModel(load_parameters("sport_touring", {"lumped_rider": False}))
+    d = model.create_data()
+    pegs = model._pegs
+    limit = model.fall_roll
+    seen = set()
+    for _ in range(300):
+        yaw, roll, pitch = rng.uniform(-3, 3), rng.uniform(-1.3, 1.3), rng.uniform(-0.3, 0.3)
+        R = rotation_from_yrp(yaw, roll, pitch)
+        q = d.q.copy()
+        q[2] = rng.uniform(-0.4, 0.2)
+        q[3:7] = pin.Quaternion(R).coeffs()
+        ground = rng.uniform(-0.05, 0.05)
+        answer, got_roll, z = kn.fall_check(q, d.v, d.z, ground, pegs, limit)
+        expected_roll = math.asin(R[2, 1])
+        heights = q[2] + pegs @ R[2]
+        if abs(expected_roll) > limit + 1e-9:
+            assert answer == kn.FALL_ROLL
+        elif abs(expected_roll) < limit - 1e-9 and np.all(heights > ground + 1e-9):
+            assert answer == kn.FALL_NONE
+        elif abs(expected_roll) < limit - 1e-9 and np.all(np.abs(heights - ground) > 1e-9):
+            k = int(np.flatnonzero(heights < ground)[0])  # the first peg below the road
+            assert answer == kn.FALL_PEG + k
+            assert z == pytest.approx(heights[k], abs=1e-12)
+        if answer != kn.FALL_NOT_FINITE:
+            assert got_roll == pytest.approx(expected_roll, abs=1e-12)
+        seen.add(answer)
+    assert {kn.FALL_NONE, kn.FALL_ROLL, kn.FALL_PEG} <= seen
+    v = d.v.copy()
+    v[4] = math.nan
+    assert kn.fall_check(d.q, v, d.z, 0.0, pegs, limit)[0] == kn.FALL_NOT_FINITE
+    d.v = v
+    assert model.fall_reason(d, 1.0) == "state not finite at t = 1.000 s (first: v[4])"

@@ -104,3 +104,26 @@ def test_closed_points_track_of_a_circle():
 def test_points_track_rejects_too_few_points():
     with pytest.raises(ValueError, match="at least 3"):
         PointsTrack([0.0, 1.0], [0.0, 0.0])
+
+
+def test_points_track_closest_point_is_radial_and_ends_extend_straight():
+    """On a points track of a half circle (R = 50 m, centre (0, R), turning left) the
+    closest point to a point at radius r and angle theta is at s = R theta, offset
+    R - r (positive left, towards the centre); beyond its ends the centre-line goes on
+    along the end tangents."""
+    from cosim.models.road.projection import project
+
+    R = 50.0
+    th = np.linspace(0.0, math.pi, 80)
+    tr = PointsTrack(R * np.sin(th), R * (1 - np.cos(th)))
+    for theta, r in ((0.4, 47.0), (1.3, 52.5), (2.6, 49.0)):
+        px, py = r * math.sin(theta), R - r * math.cos(theta)
+        pr = project(tr, px, py, R * theta + 1.5)
+        assert pr.s == pytest.approx(R * theta, abs=5e-3)
+        assert pr.d == pytest.approx(R - r, abs=2e-4)
+    x0, y0, psi0, _ = tr.pose(0.0)
+    assert tr.pose(-3.0)[:3] == pytest.approx((x0 - 3.0 * math.cos(psi0),
+                                              y0 - 3.0 * math.sin(psi0), psi0), abs=1e-12)
+    x1, y1, psi1, _ = tr.pose(tr.length)
+    assert tr.pose(tr.length + 2.0) == pytest.approx(
+        (x1 + 2.0 * math.cos(psi1), y1 + 2.0 * math.sin(psi1), psi1, 0.0), abs=1e-12)
