@@ -26,6 +26,21 @@ def spring_damper_force(k: float, c: float, preload: float, s_max: float, k_stop
     return f
 
 
+@njit
+def spring_damper_energy(k: float, preload: float, s_max: float, k_stop: float,
+                         s: float) -> float:
+    """Elastic energy (J) of a :class:`SpringDamper` with these attributes at travel
+    ``s`` (m), zero at s = 0 (compiled: the kernels call it, and so does
+    :meth:`SpringDamper.energy`)."""
+    e = preload * s + 0.5 * k * s * s
+    if s < 0.0:
+        e += 0.5 * k_stop * s * s
+    elif s > s_max:
+        d = s - s_max
+        e += 0.5 * k_stop * d * d
+    return e
+
+
 @dataclass(frozen=True)
 class SpringDamper:
     """Linear spring-damper with preload and end stops.
@@ -56,10 +71,4 @@ class SpringDamper:
 
     def energy(self, s: float) -> float:
         """Elastic energy (J) stored at travel ``s`` (m), zero at s = 0."""
-        e = self.preload * s + 0.5 * self.k * s * s
-        if s < 0.0:
-            e += 0.5 * self.k_stop * s * s
-        elif s > self.s_max:
-            d = s - self.s_max
-            e += 0.5 * self.k_stop * d * d
-        return e
+        return spring_damper_energy(self.k, self.preload, self.s_max, self.k_stop, float(s))

@@ -36,14 +36,16 @@ import numpy as np
 
 from cosim.models.contract import PORT_KINEMATICS, PORT_WRENCH, PORTS
 from cosim.models.layout import Layout
-from cosim.models.mbs.forces import spring_damper_force
+from cosim.models.mbs.forces import spring_damper_energy, spring_damper_force
 from cosim.models.mbs.jit import njit
 from cosim.models.mbs.spatial import quat_wxyz_from_entries, yrp_from_entries, yrp_rates
 from cosim.models.motorcycle.signals import INPUTS, OUTPUTS, ROAD_MEMBERS
 from cosim.models.motorcycle.tyre import (
+    C_K,
     N_CONSTANTS,
     N_RESULTS,
     R_CONTACT,
+    R_DELTA,
     R_DU,
     R_FORCES,
     R_U,
@@ -402,3 +404,24 @@ def fall_check(q: np.ndarray, v: np.ndarray, z: np.ndarray, ground: float,
         if h < ground:
             return FALL_PEG + k, roll, h
     return FALL_NONE, roll, 0.0
+
+
+@njit
+def elastic_energy(K: np.ndarray, q: np.ndarray, W: np.ndarray) -> float:
+    """Elastic energy (J) of the suspension springs (at the travels of ``q``) and the
+    tyres' radial springs (at the deflections of the last tyre evaluation in ``W``)."""
+    e = 0.0
+    i = int(K[J_IQ_FORK])
+    if i >= 0:
+        o = K_SPRING_FRONT
+        e += spring_damper_energy(K[o], K[o + 2], K[o + 3], K[o + 4], K[K_SAG_FRONT] + q[i])
+    i = int(K[J_IQ_SA])
+    if i >= 0:
+        o = K_SPRING_REAR
+        e += spring_damper_energy(K[o], K[o + 2], K[o + 3], K[o + 4],
+                                  K[K_SAG_REAR] + K[K_L_SWINGARM] * q[i])
+    for tyre, row in ((K_TYRE_FRONT, W_TYRES), (K_TYRE_REAR, W_TYRES + N_RESULTS)):
+        delta = W[row + R_DELTA]
+        if delta > 0.0:
+            e += 0.5 * K[tyre + C_K] * delta * delta
+    return e

@@ -350,6 +350,7 @@ class MotorcycleModel:
         kn.euler_velocity(d.v, d.tau, 0.0, d.dq)
         kn.port_outputs(self.K, d.oMi, d.vJ, d.W)
         kn.fall_check(d.q, d.v, d.z, 0.0, self._pegs, self.fall_roll)
+        kn.elastic_energy(self.K, d.q, d.W)
 
     # force elements --------------------------------------------------------------------
     def travels(self, q: np.ndarray, v: np.ndarray) -> tuple[float, float, float, float]:
@@ -573,15 +574,5 @@ class MotorcycleModel:
         else:
             ek = pin.computeKineticEnergy(m, pd, q, d.v)
             ep = pin.computePotentialEnergy(m, pd, q)
-        p = self.params
-        es = 0.0
-        if self.iq_fork >= 0:
-            es += self.spring_front.energy(p.front_suspension.sag + q.item(self.iq_fork))
-        if self.iq_sa >= 0:
-            es += self.spring_rear.energy(p.rear_suspension.sag
-                                          + self.L_swingarm * q.item(self.iq_sa))
-        W, i = d.W, kn.W_TYRES + tyre_mod.R_DELTA  # the tyre rows of the last evaluation
-        for t, delta in ((p.front_tyre, W.item(i)), (p.rear_tyre, W.item(i + tyre_mod.N_RESULTS))):
-            if delta > 0.0:
-                es += 0.5 * t.k_radial * delta * delta
+        es = kn.elastic_energy(self.K, q, d.W)  # springs and tyres
         return float(ek + ep + es)
