@@ -175,3 +175,74 @@ def newton(kind: int, table: np.ndarray, knots: np.ndarray, end: np.ndarray, px:
         if abs(step) < tol:
             break
     return s, d, x, y, psi, k, abs(step) < 1e-6
+
+
+#: the settings array of :func:`warm_projection` and the preview kernels: the closest
+#: point's Newton tolerance (m), iterations, step clamp (m), warm-start window (m) and
+#: global-check distance (m) (``projection.ProjectionParams``); the preview's fixed
+#: look-ahead s0 (m), preview time (s) and lateral mode (0 predicted, 1 sensor)
+(C_TOL, C_MAX_ITER, C_MAX_STEP, C_WINDOW, C_GLOBAL_CHECK, C_S0, C_T_PREVIEW,
+ C_SENSOR_MODE) = range(8)
+N_SETTINGS = 8
+_TWO_PI = 2.0 * math.pi
+
+
+@njit
+def wrap_angle(a: float) -> float:
+    """Angle wrapped to (-pi, pi] (rad). (``np.fmod``: numba has no ``math.fmod``; both
+    are the exact C ``fmod``.)"""
+    a = np.fmod(a + math.pi, _TWO_PI)
+    if a <= 0.0:
+        a += _TWO_PI
+    return a - math.pi
+
+
+@njit
+def warm_projection(kind: int, table: np.ndarray, knots: np.ndarray, end: np.ndarray,
+                    px: float, py: float, s_guess: float, C: np.ndarray):
+    """:func:`newton` from the warm start ``s_guess`` (m) and whether its answer stands:
+    converged, within the window of the warm start and within the global-check
+    distance of the centre-line (else the caller searches further); returns
+    (accepted, (s, d, x, y, psi, kappa, converged))."""
+    res = newton(kind, table, knots, end, px, py, s_guess, C[C_TOL], int(C[C_MAX_ITER]),
+                 C[C_MAX_STEP])
+    near = not abs(res[0] - s_guess) > C[C_WINDOW]
+    on_line = not abs(res[1]) > C[C_GLOBAL_CHECK]
+    return res[6] and near and on_line, res
+
+
+@njit
+def preview_at(kind: int, table: np.ndarray, knots: np.ndarray, end: np.ndarray, x: float,
+               y: float, heading: float, speed: float, s: float, d: float, psi: float,
+               kappa: float, C: np.ndarray, out: np.ndarray) -> None:
+    """The preview reading (``preview.PreviewReading`` order: s, lateral offset, ds/dt,
+    s_preview, lateral error, heading error, curvature, track heading) into ``out``
+    for the vehicle point (x, y) (m, world), ``heading`` (rad), ``speed`` (m/s) and its
+    closest centre-line point (s, d (m), psi (rad), kappa (1/m)) (paper eq. 5)."""
+    dpsi = heading - psi
+    den = 1.0 - kappa * d
+    s_dot = speed * math.cos(dpsi) / (den if den > 0.05 else 0.05)
+    L = C[C_S0] + C[C_T_PREVIEW] * s_dot
+    sp = s + L
+    xp, yp, psip, kp = track_pose(kind, table, knots, end, sp)
+    if C[C_SENSOR_MODE] == 0.0:
+        e_lat = -(d + L * math.sin(dpsi))
+    else:
+        ch, sh = math.cos(heading), math.sin(heading)
+        e_lat = (yp - (y + L * sh)) * ch - (xp - (x + L * ch)) * sh
+    out[0], out[1], out[2], out[3] = s, d, s_dot, sp
+    out[4], out[5], out[6], out[7] = e_lat, wrap_angle(psip - heading), kp, psi
+
+
+@njit
+def warm_preview(kind: int, table: np.ndarray, knots: np.ndarray, end: np.ndarray, x: float,
+                 y: float, heading: float, speed: float, s_guess: float, C: np.ndarray,
+                 out: np.ndarray) -> bool:
+    """:func:`preview_at` at the closest point found from the warm start ``s_guess``
+    (m), if it stands (:func:`warm_projection`); False (``out`` untouched) if not."""
+    ok, res = warm_projection(kind, table, knots, end, x, y, s_guess, C)
+    if not ok:
+        return False
+    preview_at(kind, table, knots, end, x, y, heading, speed, res[0], res[1], res[4], res[5],
+               C, out)
+    return True

@@ -32,24 +32,17 @@ rider to go left):
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numpy as np
+
+from cosim.models.road import kernels as kn
 from cosim.models.road.geometry import Centreline
+from cosim.models.road.kernels import wrap_angle
 from cosim.models.road.projection import ProjectionParams, project
 
 __all__ = ["PreviewParams", "PreviewReading", "PreviewSensor", "wrap_angle"]
-
-_TWO_PI = 2.0 * math.pi
-
-
-def wrap_angle(a: float) -> float:
-    """Angle wrapped to (-pi, pi] (rad)."""
-    a = math.fmod(a + math.pi, _TWO_PI)
-    if a <= 0.0:
-        a += _TWO_PI
-    return a - math.pi
 
 
 @dataclass(frozen=True)
@@ -85,14 +78,30 @@ class PreviewReading(NamedTuple):
 
 
 class PreviewSensor:
-    """Preview sensor on a centre-line; keeps the last s as the warm start."""
+    """Preview sensor on a centre-line; keeps the last s as the warm start. A reading
+    from a warm start that stands is one compiled call (:func:`.kernels.warm_preview`);
+    otherwise the closest point comes from :func:`.projection.project`'s searches."""
 
     def __init__(self, track: Centreline, params: PreviewParams | None = None,
                  projection: ProjectionParams | None = None):
         self.track = track
-        self.params = params if params is not None else PreviewParams()
         self.projection = projection if projection is not None else ProjectionParams()
+        self.params = params if params is not None else PreviewParams()
         self.s_last: float | None = None
+        self._reading = np.zeros(len(PreviewReading._fields))
+
+    @property
+    def params(self) -> PreviewParams:
+        """The preview's settings (may be replaced between readings)."""
+        return self._params
+
+    @params.setter
+    def params(self, value: PreviewParams) -> None:
+        self._params = value
+        C = self.projection.settings.copy()
+        C[kn.C_S0], C[kn.C_T_PREVIEW] = value.s0, value.t_preview
+        C[kn.C_SENSOR_MODE] = 0.0 if value.lateral_mode == "predicted" else 1.0
+        self._settings = C
 
     def reset(self, s: float | None = None) -> None:
         """Forget (or set) the warm start (m)."""
@@ -101,19 +110,11 @@ class PreviewSensor:
     def measure(self, x: float, y: float, heading: float, speed: float) -> PreviewReading:
         """Reading for the vehicle reference point (x, y) (m, world), heading (rad about
         world z) and forward speed (m/s)."""
-        pr = project(self.track, x, y, self.s_last, self.projection)
-        self.s_last = pr.s
-        dpsi = heading - pr.psi
-        den = 1.0 - pr.kappa * pr.d
-        s_dot = speed * math.cos(dpsi) / (den if den > 0.05 else 0.05)
-        p = self.params
-        L = p.s0 + p.t_preview * s_dot
-        sp = pr.s + L
-        xp, yp, psip, kp = self.track.pose(sp)
-        if p.lateral_mode == "predicted":
-            e_lat = -(pr.d + L * math.sin(dpsi))
-        else:
-            ch, sh = math.cos(heading), math.sin(heading)
-            e_lat = (yp - (y + L * sh)) * ch - (xp - (x + L * ch)) * sh
-        return PreviewReading(pr.s, pr.d, s_dot, sp, e_lat, wrap_angle(psip - heading), kp,
-                              pr.psi)
+        arrays, C, out = self.track.arrays, self._settings, self._reading
+        if self.s_last is None or not kn.warm_preview(*arrays, x, y, heading, speed,
+                                                      self.s_last, C, out):
+            pr = project(self.track, x, y, self.s_last, self.projection)
+            kn.preview_at(*arrays, x, y, heading, speed, pr.s, pr.d, pr.psi, pr.kappa, C, out)
+        reading = PreviewReading(*out.tolist())
+        self.s_last = reading.s
+        return reading

@@ -12,14 +12,16 @@ a turn that overlaps itself (a held circle).
 
 from __future__ import annotations
 
+import functools
 import logging
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from cosim.models.road import kernels as kn
 from cosim.models.road.geometry import Centreline
-from cosim.models.road.kernels import newton
+from cosim.models.road.kernels import newton, warm_projection
 
 __all__ = ["ProjectionParams", "Projection", "project"]
 
@@ -43,6 +45,15 @@ class ProjectionParams:
     max_iter: int = 25
     max_step: float = 10.0
     global_check: float = 3.0
+
+    @functools.cached_property
+    def settings(self) -> np.ndarray:
+        """The closest-point part of the kernels' settings array (``kernels.C_*``; the
+        preview's entries zero)."""
+        C = np.zeros(kn.N_SETTINGS)
+        C[[kn.C_TOL, kn.C_MAX_ITER, kn.C_MAX_STEP, kn.C_WINDOW, kn.C_GLOBAL_CHECK]] = (
+            self.tol, self.max_iter, self.max_step, self.window, self.global_check)
+        return C
 
 
 class Projection(NamedTuple):
@@ -105,7 +116,10 @@ def project(track: Centreline, px: float, py: float, s_guess: float | None = Non
     if s_guess is None:
         res = _global(track, px, py, params)
     else:
-        res = _newton(track, px, py, s_guess, params)
+        ok, res = warm_projection(*track.arrays, px, py, s_guess, params.settings)
+        if ok:
+            s, d, x, y, psi, k, _ = res
+            return Projection(s, d, x, y, psi, k)
         if not res[6] or abs(res[0] - s_guess) > params.window:
             res = _newton(track, px, py, _coarse(track, px, py, s_guess, params.window),
                           params)
