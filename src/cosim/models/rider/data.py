@@ -74,16 +74,18 @@ from cosim.models.rider.contacts import (
 )
 from cosim.models.rider.kernels import (
     C_GAINS,
+    after_aba,
     arm_couple_torques,
+    before_aba,
     body_outputs,
     constant_views,
     euler_advance,
-    evaluate,
-    implicit_damper_preload,
     implicit_damper_reactions,
     joint_angles,
     pack_constants,
-    seat_patch_kernel,
+    port_acceleration_kernel,
+    rotate_by_quaternion,
+    state_bounded,
     subtree_wrench,
     wobble_step_limit,
 )
@@ -190,7 +192,6 @@ class RiderData:
         #: only while its foot bears on it: ``load_step_model``)
         self._added = np.zeros((5, 2))
         self._added_law = np.zeros((5, 2))  #: the same, every contact bearing
-        self._implicit_on = False  #: ``_added`` has an inertia
         #: the ports' (v, w) at the last step start, and their accelerations (m/s^2,
         #: rad/s^2, world) from the last two (0 until there are two: ``step``)
         self._port_prev = np.zeros((5, 6))
@@ -384,6 +385,9 @@ def set_strength(model: RiderModel, d: RiderData, strength: float) -> None:
     #: the seat law at this strength (``params.SeatSpec``)
     d.seat = dataclasses.replace(seat, C_z=seat.C_z * k, D_z=seat.D_z * k)
     d._seat_p[:] = law_vector(d.seat)
+    #: the saddle patch's law at this strength (``kernels.before_aba``)
+    d._patch = np.array([d.seat.C_z, d.seat.D_z, seat.patch_half_width,
+                         seat.patch_half_length])
     if d.h_stable is not None:
         d.h_stable = stable_step(model, d)
 
@@ -437,30 +441,23 @@ def load_law(model: RiderModel, d: RiderData, h: float) -> None:
         model.loaded_of[0] = None
 
 
-def load_step_model(model: RiderModel, d: RiderData) -> None:
-    """Load this data's armature and added inertias into ``model.step_model`` for its
-    ABA, when another data's or another law is loaded: a peg's added mass only while
-    its foot bears on it (the contact kernel gave it a force)."""
-    r = d._react
-    bearing = (r[3, 0] != 0.0 or r[3, 1] != 0.0 or r[3, 2] != 0.0,
-               r[4, 0] != 0.0 or r[4, 1] != 0.0 or r[4, 2] != 0.0)
+def load_step_model(model: RiderModel, d: RiderData, bearing: int) -> None:
+    """Load this data's armature and the added inertias of this state (``_added``, from
+    ``kernels.before_aba``: a peg's only while its foot bears on it, bit k - 3 of
+    ``bearing``) into ``model.step_model`` for its ABA, when another data's, another
+    law or another bearing is loaded."""
     key = (id(d), d.law_key, bearing)
     if model.loaded_of[0] == key:
         return
-    added = d._added
-    added[:] = d._added_law
-    for k, on in zip((3, 4), bearing, strict=True):
-        if not on:  # no force: the foot is off its peg
-            added[k] = 0.0
     sm = model.step_model
     sm.armature[:] = d.armature
     base = model.model.inertias
+    added = d._added
     for k in range(1, 5):
         j = model.contact_joint[k]
         m_a, c = added[k]
         sm.inertias[j] = (base[j] + pin.Inertia(m_a, model.pts_local[k], c * np.eye(3))
                           if m_a or c else base[j])
-    d._implicit_on = bool(added.any())
     model.loaded_of[0] = key
 
 
@@ -468,44 +465,36 @@ def acceleration(model: RiderModel, d: RiderData, h: float, s_ext: float = 0.0) 
     """Generalised acceleration at (q, v) with the current port state, the port
     positions extrapolated by s_ext (s) at their velocities, for a step h (s).
 
-    Side results: ``_react`` (force and torque on the motorcycle at each port, world),
-    ``tau``, ``fext`` (the contact wrenches in the joint frames), ``act.tau``,
-    ``act.integ`` (advanced by h), ``seat_penetration`` and the anchors at the end of
-    the step (``_anchors_new``). One forwardKinematics, the compiled kernels of
-    ``kernels``, one ABA on ``model.step_model`` (the implicit dampers' added
-    inertias: module doc)."""
-    m, pd, q, v = model.model, d.pin_data, d.q, d.v
-    pin.forwardKinematics(m, pd, q, v)
+    Side results: ``_react`` (force and torque on the motorcycle at each port, world;
+    the implicit dampers' part included), ``tau``, ``fext`` (the contact wrenches in
+    the joint frames), ``act.tau``, ``act.integ`` (advanced by h), ``seat_penetration``
+    and the anchors at the end of the step (``_anchors_new``). ``step`` takes the same
+    path with the reactions and the Euler update in one call (``kernels.after_aba``)."""
     load_law(model, d, h)
-    act = d.act
-    d.seat_penetration = evaluate(
-        d._oM, d._vJ, d._fJ, d._liR, q, v, d.tau, d._ports, s_ext, d.R_off, h,
-        model.layout, d._consts, d._work, act.mode, act.set_value, act.q0, act.torque_in,
-        act.bias, d.disturbance, act.integ, act.tau,
-    )  # fmt: skip
-    if d.seat_penetration > 0.0 and model.seat_patch:
-        seat_patch(model, d, s_ext)
-    load_step_model(model, d)
-    if not d._implicit_on:
-        return pin.aba(model.step_model, pd, q, v, d.tau, d.fext)
-    cj, pts, g = model.contact_joints, model.pts_local, model.gravity
-    implicit_damper_preload(d._oM, d._fJ, cj, pts, d._port_acc, d._added, g)
-    a = pin.aba(model.step_model, pd, q, v, d.tau, d.fext)
-    implicit_damper_reactions(d._oM, d._vJ, d._aGF, cj, pts, d._ports, s_ext, d._port_acc,
-                              d._added, g, d._react)  # fmt: skip
+    a = _accelerate(model, d, h, s_ext)
+    implicit_damper_reactions(d._oM, d._vJ, d._aGF, model.contact_joints, model.pts_local,
+                              d._ports, s_ext, d._port_acc, d._added, model.gravity,
+                              d._react)  # fmt: skip
     return a
 
 
-def seat_patch(model: RiderModel, d: RiderData, s_ext: float = 0.0) -> None:
-    """Add the saddle contact patch's moment (``contacts.seat_patch_moment``, compiled:
-    ``kernels.seat_patch_kernel``) to the pelvis' external wrench and its opposite to
-    the saddle port's reaction; the saddle turned on by s_ext (s) at its angular
-    velocity, as the port positions are moved."""
-    j = model.contact_joint[0]
-    seat = d.seat
-    seat_patch_kernel(d._oM[j], d._vJ[j], d._ports[0], s_ext, d.seat_neutral, d._react[0],
-                      d._fJ[j], seat.C_z, seat.D_z, seat.patch_half_width,
-                      seat.patch_half_length)  # fmt: skip
+def _accelerate(model: RiderModel, d: RiderData, h: float, s_ext: float) -> np.ndarray:
+    """``acceleration`` with the law loaded (``load_law``) and without the implicit
+    dampers' reactions: Pinocchio's forwardKinematics, ``kernels.before_aba`` (the
+    contact and actuator laws, the saddle patch, the implicit dampers' preload), the
+    step model's inertias for this state (``load_step_model``), one ABA on
+    ``model.step_model`` (module doc)."""
+    m, pd, q, v = model.model, d.pin_data, d.q, d.v
+    pin.forwardKinematics(m, pd, q, v)
+    act = d.act
+    d.seat_penetration, bearing = before_aba(
+        d._oM, d._vJ, d._fJ, d._liR, q, v, d.tau, d._ports, s_ext, d.R_off, h,
+        model.layout, d._consts, d._work, act.mode, act.set_value, act.q0, act.torque_in,
+        act.bias, d.disturbance, act.integ, act.tau, d.seat_neutral, d._patch,
+        d._port_acc, d._added_law, d._added, model.gravity,
+    )  # fmt: skip
+    load_step_model(model, d, bearing)
+    return pin.aba(model.step_model, pd, q, v, d.tau, d.fext)
 
 
 def advance(model: RiderModel, d: RiderData, a: np.ndarray, h: float) -> None:
@@ -521,12 +510,7 @@ def steer_bias(model: RiderModel, d: RiderData) -> None:
     """The arm torques of ``steer_torque`` at the step start into ``act.bias``
     (``steering.arm_torques`` about the steering axis turned with the left grip;
     compiled: ``kernels.arm_couple_torques``)."""
-    # (Python floats: the same products as numpy's scalars, without their overhead)
-    w, x, y, z = (d._ports[1, 3:7] / np.linalg.norm(d._ports[1, 3:7])).tolist()
-    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                  [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                  [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    d._steer_axis_world = R @ d.steer_axis
+    rotate_by_quaternion(d._ports[1, 3:7], d.steer_axis, d._steer_axis_world)
     pin.computeJointJacobians(model.model, d.pin_data, d.q)
     hands = model.contact_joints[1:3]
     arm_couple_torques(d.pin_data.J, d._oM, hands, model.hand_point, model.arm_v,
@@ -538,13 +522,7 @@ def port_acceleration(d: RiderData, dt: float) -> None:
     velocities at its start and now (backward difference; 0 after the ports were set
     anew, ``set_ports``), for the implicit dampers' relative acceleration; dt (s) is
     the step about to be taken."""
-    vw = d._ports[:, 7:13]
-    if d._port_prev_dt > 0.0:
-        np.subtract(vw, d._port_prev, out=d._port_acc)
-        d._port_acc /= d._port_prev_dt
-    else:
-        d._port_acc[:] = 0.0
-    d._port_prev[:] = vw
+    port_acceleration_kernel(d._ports, d._port_prev, d._port_acc, d._port_prev_dt)
     d._port_prev_dt = dt
 
 
@@ -570,13 +548,18 @@ def step(model: RiderModel, d: RiderData, dt: float,
             d.q, d.v, model.wob_q, model.wob_v, d._wob_coef, d._wob_exp, model.wob_law.mass6))
     n = max(1, math.ceil(dt / h_max - 1e-9))
     h = dt / n
-    advance(model, d, acceleration(model, d, h), h)
-    W = d._react.copy()
-    for i in range(1, n):  # mean reactions over the sub-steps (equal lengths)
-        advance(model, d, acceleration(model, d, h, i * h), h)
-        W += d._react
-    if n > 1:
-        W /= n
+    load_law(model, d, h)
+    W = np.empty((5, 6))
+    g, consts, work, acc, added = model.gravity, d._consts, d._work, d._port_acc, d._added
+    free, spherical, linear = model.joint_kinds
+    for i in range(n):  # the mean reactions over the sub-steps (equal lengths) into W
+        s_ext = i * h
+        a = _accelerate(model, d, h, s_ext)
+        q_new = np.empty_like(d.q)
+        after_aba(d._oM, d._vJ, d._aGF, d._ports, s_ext, model.layout, consts, work, acc,
+                  added, g, W, i, n, d.q, d.v, a, h, free, spherical, linear, q_new)
+        d.q = q_new
+    d.a = a
     d.port_W = W  #: (5, 6): port_F and port_T side by side (the FMU's output rows)
     if d.steer_torque:
         d.steer_felt = felt_torque(d._ports[1:3, 0:3], W[1:3], d._steer_axis_world)
@@ -590,8 +573,7 @@ def state_reason(model: RiderModel, d: RiderData, t: float) -> str | None:
     rates of the body stay below ~50 rad/s), naming the Pinocchio joint of the first
     bad coordinate (a bone joint, ``pelvis`` or ``wobble_<segment>``)."""
     q, v = d.q, d.v
-    total = float(q.sum() + v.sum())
-    if math.isfinite(total) and float(np.abs(v).max()) < RATE_DIVERGED:
+    if state_bounded(q, v, RATE_DIVERGED):
         return None
     m = model.model
     for name, x, start, size in (("q", q, m.idx_qs, m.nqs), ("v", v, m.idx_vs, m.nvs)):

@@ -758,3 +758,104 @@ def arm_couple_torques(J: np.ndarray, oM: np.ndarray, hands: np.ndarray,
             vy = J[1, col] + wz * px - wx * pz
             vz = J[2, col] + wx * py - wy * px
             out[rows[k, i]] = s * (vx * fx + vy * fy + vz * fz)
+
+
+# -- one internal step: two calls around the ABA ------------------------------------------
+@njit
+def before_aba(
+    oM: np.ndarray, vJ: np.ndarray, fJ: np.ndarray, liR: np.ndarray, q: np.ndarray,
+    v: np.ndarray, tau: np.ndarray, ports: np.ndarray, s_ext: float, R_off: np.ndarray,
+    h: float, layout: np.ndarray, consts: np.ndarray, work: np.ndarray, mode: np.ndarray,
+    set_value: np.ndarray, q0: np.ndarray, torque_in: np.ndarray, bias: np.ndarray,
+    disturbance: np.ndarray, integ: np.ndarray, act_tau: np.ndarray, seat_neutral: np.ndarray,
+    patch: np.ndarray, port_acc: np.ndarray, added_law: np.ndarray, added: np.ndarray,
+    g: np.ndarray,
+) -> tuple[float, int]:  # fmt: skip
+    """Everything of one evaluation before the ABA, in one call: ``evaluate``, the
+    saddle patch (``seat_patch_kernel``, while the seat penetrates; patch (4,): the
+    seat's C_z N/m, D_z N s/m, half width and half length m, both 0: no patch), the
+    implicit dampers' added inertias of this state into added (5, 2: added_law, a
+    peg's row zero while its foot is off: no force from the contact kernel) and their
+    ``implicit_damper_preload``. Returns (seat penetration m, bearing: bit k - 3 set
+    while foot k bears on its peg)."""
+    pen = evaluate(oM, vJ, fJ, liR, q, v, tau, ports, s_ext, R_off, h, layout, consts,
+                   work, mode, set_value, q0, torque_in, bias, disturbance, integ,
+                   act_tau)  # fmt: skip
+    react = work[12:42].reshape((5, 6))
+    cj = layout[4:9]
+    if pen > 0.0 and (patch[2] > 0.0 or patch[3] > 0.0):
+        j = cj[0]
+        seat_patch_kernel(oM[j], vJ[j], ports[0], s_ext, seat_neutral, react[0], fJ[j],
+                          patch[0], patch[1], patch[2], patch[3])  # fmt: skip
+    bearing = 0
+    for k in range(5):
+        on = k < 3 or react[k, 0] != 0.0 or react[k, 1] != 0.0 or react[k, 2] != 0.0
+        if k >= 3 and on:
+            bearing |= 1 << (k - 3)
+        added[k, 0] = added_law[k, 0] if on else 0.0
+        added[k, 1] = added_law[k, 1] if on else 0.0
+    points = consts[C_POINTS:C_SEAT].reshape((5, 3))
+    implicit_damper_preload(oM, fJ, cj, points, port_acc, added, g)
+    return pen, bearing
+
+
+@njit
+def after_aba(
+    oM: np.ndarray, vJ: np.ndarray, aGF: np.ndarray, ports: np.ndarray, s_ext: float,
+    layout: np.ndarray, consts: np.ndarray, work: np.ndarray, port_acc: np.ndarray,
+    added: np.ndarray, g: np.ndarray, W: np.ndarray, i: int, n: int, q: np.ndarray,
+    v: np.ndarray, a: np.ndarray, h: float, free: np.ndarray, spherical: np.ndarray,
+    linear: np.ndarray, q_new: np.ndarray,
+) -> None:  # fmt: skip
+    """Everything of internal step i of n after the ABA (acceleration a), in one call:
+    the implicit dampers' reactions (``implicit_damper_reactions``), the mean port
+    reactions over the n steps into W (5, 6), the contact anchors of the end of the
+    step, and ``euler_advance`` (v in place, the new configuration into q_new)."""
+    react = work[12:42].reshape((5, 6))
+    points = consts[C_POINTS:C_SEAT].reshape((5, 3))
+    implicit_damper_reactions(oM, vJ, aGF, layout[4:9], points, ports, s_ext, port_acc,
+                              added, g, react)  # fmt: skip
+    if i == 0:
+        W[:] = react
+    else:
+        W += react
+    if i == n - 1 and n > 1:
+        W /= n
+    work[0:6] = work[6:12]
+    euler_advance(q, v, a, h, free, spherical, linear, q_new)
+
+
+@njit
+def port_acceleration_kernel(ports: np.ndarray, prev: np.ndarray, acc: np.ndarray,
+                             prev_dt: float) -> None:  # fmt: skip
+    """The ports' accelerations into acc (5, 6: m/s^2, rad/s^2; world): the backward
+    difference of their velocities (ports (5, 13) columns 7-12, world) from prev (5, 6)
+    over prev_dt (s; 0: none yet, acc zero); then prev gets the velocities."""
+    for k in range(ports.shape[0]):
+        for a in range(6):
+            acc[k, a] = (ports[k, 7 + a] - prev[k, a]) / prev_dt if prev_dt > 0.0 else 0.0
+            prev[k, a] = ports[k, 7 + a]
+
+
+@njit
+def rotate_by_quaternion(quat: np.ndarray, x: np.ndarray, out: np.ndarray) -> None:
+    """out (3,) = R x for the rotation of quat (4,: w x y z, normalised here)."""
+    n = math.sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2]
+                  + quat[3] * quat[3])  # fmt: skip
+    w, qx, qy, qz = quat[0] / n, quat[1] / n, quat[2] / n, quat[3] / n
+    R = np.empty((3, 3))
+    _quat_to_matrix(w, qx, qy, qz, R)
+    for a in range(3):
+        out[a] = R[a, 0] * x[0] + R[a, 1] * x[1] + R[a, 2] * x[2]
+
+
+@njit
+def state_bounded(q: np.ndarray, v: np.ndarray, rate_limit: float) -> bool:
+    """q and v finite and every |v| below rate_limit (rad/s or m/s)."""
+    for k in range(q.size):
+        if not math.isfinite(q[k]):
+            return False
+    for k in range(v.size):
+        if not abs(v[k]) < rate_limit:  # (False for a NaN)
+            return False
+    return True

@@ -146,12 +146,6 @@ class RiderModel:
         return self.anthro.total_mass()
 
     @property
-    def seat_patch(self) -> bool:
-        """The saddle contact patch acts (``contacts.seat_patch_moment``)."""
-        seat = self.params.seat
-        return seat.patch_half_width > 0.0 or seat.patch_half_length > 0.0
-
-    @property
     def pin_model(self) -> pin.Model:
         """Pinocchio's model (the motorcycle model's name for it)."""
         return self.model

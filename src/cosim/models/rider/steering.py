@@ -28,6 +28,8 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from cosim.models.mbs.jit import njit
+
 
 def steer_axis_local(caster: float) -> np.ndarray:
     """(3,) unit steering axis in the grip port frames for a caster angle (rad)."""
@@ -72,20 +74,28 @@ def arm_torques(body, torque: float, axis: np.ndarray) -> np.ndarray:
     return out
 
 
+@njit
 def felt_torque(grips: np.ndarray, wrenches: np.ndarray, axis: np.ndarray) -> float:
     """N m, the torque the hands put on the bars about ``axis`` (unit, world): the
     moment of the grip wrenches (2 x 6: force N, torque N m, world; on the motorcycle)
     about the grips' midpoint, along the axis. grips (2, 3): the grip port positions (m,
     world). Exact for the couple; a net force F gives an error of the axis' offset from
-    the midpoint times F (a few cm: ~4 N m per 100 N)."""
-    mid = 0.5 * (grips[0] + grips[1])
-    m = _cross(grips[0] - mid, wrenches[0, :3]) + _cross(grips[1] - mid, wrenches[1, :3])
-    return float(axis @ (m + wrenches[0, 3:] + wrenches[1, 3:]))
+    the midpoint times F (a few cm: ~4 N m per 100 N). Compiled (the ride calls it at
+    every step)."""
+    out = 0.0
+    for a in range(3):
+        b, c = (a + 1) % 3, (a + 2) % 3
+        m = 0.0
+        for k in range(2):  # (r_k - mid) x F_k, component a
+            rb = grips[k, b] - 0.5 * (grips[0, b] + grips[1, b])
+            rc = grips[k, c] - 0.5 * (grips[0, c] + grips[1, c])
+            m += rb * wrenches[k, c] - rc * wrenches[k, b]
+        out += axis[a] * (m + wrenches[0, 3 + a] + wrenches[1, 3 + a])
+    return out
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """a x b of two 3-vectors: np.cross's products and differences (the same bits) in
-    floats, without its array overhead (the ride calls these at every step)."""
+    floats, without its array overhead."""
     (a0, a1, a2), (b0, b1, b2) = a.tolist(), b.tolist()
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
-
