@@ -77,7 +77,6 @@ from cosim.models.rider.kernels import (
     after_aba,
     arm_couple_torques,
     before_aba,
-    body_outputs,
     constant_views,
     euler_advance,
     implicit_damper_reactions,
@@ -86,9 +85,9 @@ from cosim.models.rider.kernels import (
     port_acceleration_kernel,
     rotate_by_quaternion,
     state_bounded,
-    subtree_wrench,
     wobble_step_limit,
 )
+from cosim.models.rider.kernels import output_values as output_kernel
 from cosim.models.rider.stability import SAFETY, step_limit
 from cosim.models.rider.steering import felt_torque
 
@@ -630,13 +629,12 @@ def output_values(model: RiderModel, d: RiderData, out: np.ndarray,
     """The compiled ``outputs``, ``comfort.seat_pelvis_acceleration`` and
     ``comfort.neck_load`` into out (21,): pelvis_a, head_a (m/s^2, segment frames), com
     (m, world), the pelvis at the seat contact (m/s^2, rad/s^2; saddle frame), the neck
-    load (N, N m; neck joint frame) (``kernels.body_outputs``, ``kernels.subtree_wrench``).
+    load (N, N m; neck joint frame) (``kernels.output_values``: ``body_outputs``,
+    ``subtree_wrench``).
     ``kinematics_current``: ``pin_data`` already holds the second-order forward
     kinematics of (q, v, a)."""
     if not kinematics_current:
         pin.forwardKinematics(model.model, d.pin_data, d.q, d.v, d.a)
-    body_outputs(d._oM, d._vJ, d._aJ, model.output_joints, model.output_points,
-                 d.seat.radius, d._ports[0, 3:7], model.body_masses, model.body_levers, out)
-    subtree_wrench(d._oM, d._vJ, d._aJ, model.neck_subtree, int(model.neck_subtree[0]),
-                   model.body_masses, model.body_levers, model.body_inertias, model.gravity,
-                   out[15:21])  # fmt: skip
+    output_kernel(d._oM, d._vJ, d._aJ, model.output_joints, model.output_points,
+                  d.seat.radius, d._ports[0, 3:7], model.body_masses, model.body_levers,
+                  model.body_inertias, model.neck_subtree, model.gravity, out)

@@ -691,13 +691,18 @@ def subtree_wrench(oM: np.ndarray, vJ: np.ndarray, aJ: np.ndarray, joints: np.nd
         m = masses[j]
         cx, cy, cz = levers[j, 0], levers[j, 1], levers[j, 2]
         _point_acceleration(vJ[j], aJ[j], cx, cy, cz, acc)  # CoM, joint frame
+        wx, wy, wz = vJ[j, 3], vJ[j, 4], vJ[j, 5]
         f = np.empty(3)
         for a in range(3):  # gravity into the joint frame: R^T g
             f[a] = m * (acc[a] - (oM[j, 3 * a] * g[0] + oM[j, 3 * a + 1] * g[1]
                                   + oM[j, 3 * a + 2] * g[2]))
-        wx, wy, wz = vJ[j, 3], vJ[j, 4], vJ[j, 5]
-        Iw = inertias[j] @ vJ[j, 3:6]
-        Ia = inertias[j] @ aJ[j, 3:6]
+        Iw = np.empty(3)
+        Ia = np.empty(3)
+        for a in range(3):  # I omega, I alpha (loops: numba's @ would call BLAS)
+            Iw[a] = (inertias[j, a, 0] * wx + inertias[j, a, 1] * wy
+                     + inertias[j, a, 2] * wz)  # fmt: skip
+            Ia[a] = (inertias[j, a, 0] * aJ[j, 3] + inertias[j, a, 1] * aJ[j, 4]
+                     + inertias[j, a, 2] * aJ[j, 5])  # fmt: skip
         t0 = Ia[0] + wy * Iw[2] - wz * Iw[1] + cy * f[2] - cz * f[1]
         t1 = Ia[1] + wz * Iw[0] - wx * Iw[2] + cz * f[0] - cx * f[2]
         t2 = Ia[2] + wx * Iw[1] - wy * Iw[0] + cx * f[1] - cy * f[0]
@@ -859,3 +864,16 @@ def state_bounded(q: np.ndarray, v: np.ndarray, rate_limit: float) -> bool:
         if not abs(v[k]) < rate_limit:  # (False for a NaN)
             return False
     return True
+
+
+@njit
+def output_values(
+    oM: np.ndarray, vJ: np.ndarray, aJ: np.ndarray, joints: np.ndarray,
+    points: np.ndarray, radius: float, saddle_q: np.ndarray, masses: np.ndarray,
+    levers: np.ndarray, inertias: np.ndarray, neck: np.ndarray, g: np.ndarray,
+    out: np.ndarray,
+) -> None:  # fmt: skip
+    """``body_outputs`` into out[:15] and the neck load (``subtree_wrench`` of the neck
+    subtree, neck[0] its root) into out[15:21], in one call."""
+    body_outputs(oM, vJ, aJ, joints, points, radius, saddle_q, masses, levers, out)
+    subtree_wrench(oM, vJ, aJ, neck, neck[0], masses, levers, inertias, g, out[15:21])
