@@ -36,7 +36,7 @@ from cosim.build import FmuSource, build_one
 from cosim.fmu import FmuInstance, ModelInfo
 from cosim.models.rider.body import PortKinematics, RiderBody
 from cosim.models.rider.init import initialise
-from cosim.models.rider.kernels import euler_advance, evaluate
+from cosim.models.rider.kernels import after_aba, before_aba
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -179,29 +179,33 @@ def bench_model(n: int = 500) -> dict[str, float]:
         body.act.set_value[arm] = sv0 + 0.01 * np.sin(2 * np.pi * i * 1e-3)
         body.step(1e-3, moving[i % n])
 
-    act = body.act
+    act, rd = body.act, body.rider_data
+    h = 1e-3
 
-    def forces() -> None:
-        evaluate(body._oM, body._vJ, body._fJ, body._liR, body.q, body.v, body.tau.copy(),
-                 body._ports, 0.0, body.R_off, 1e-3, body.rm.layout, body._consts,
-                 body._work.copy(), act.mode, act.set_value, act.q0, act.torque_in,
-                 act.bias, body.disturbance, act.integ.copy(), act.tau)
-
-    maps, q_new, v, a = body.rm.joint_kinds, np.empty_like(body.q), body.v.copy(), body.a
-
-    def euler() -> None:
-        euler_advance(body.q, v, a, 1e-3, *maps, q_new)
+    # the kernels' arguments bound once, on copies of what they advance
+    before_args = (body._oM, body._vJ, body._fJ, body._liR, body.q, body.v, body.tau.copy(),
+                   body._ports, 0.0, body.R_off, h, body.rm.layout, body._consts,
+                   body._work.copy(), act.mode, act.set_value, act.q0, act.torque_in,
+                   act.bias, body.disturbance, act.integ.copy(), act.tau.copy(),
+                   rd.seat_neutral, rd._patch, rd._port_acc, rd._added_law,
+                   rd._added.copy(), body.rm.gravity)  # fmt: skip
+    free, spherical, linear = body.rm.joint_kinds
+    after_args = (body._oM, body._vJ, rd._aGF, body._ports, 0.0, body.rm.layout,
+                  body._consts, body._work.copy(), rd._port_acc, rd._added, body.rm.gravity,
+                  np.empty((5, 6)), 0, 1, body.q, body.v.copy(), body.a, h, free, spherical,
+                  linear, np.empty_like(body.q))  # fmt: skip
 
     return {
         "step_moving_us": t(step_moving),
-        "forces_us": t(forces),
+        "before_us": t(lambda: before_aba(*before_args)),
         "step_us": t(lambda: body.step(1e-3, ports)),
         "set_ports_us": t(lambda: body.set_port_rows(rows)),
         "accel_us": t(lambda: body._acceleration(1e-3)),
         "outputs_us": t(body.outputs),
-        "aba_us": t(lambda: pin.aba(m, d, body.q, body.v, body.tau, body.fext)),
+        "aba_us": t(lambda: pin.aba(body.rm.step_model, d, body.q, body.v, body.tau,
+                                    body.fext)),
         "fk_us": t(lambda: pin.forwardKinematics(m, d, body.q, body.v)),
-        "integrate_us": t(euler),
+        "after_us": t(lambda: after_aba(*after_args)),
         "nv": float(m.nv),
     }
 
@@ -229,10 +233,11 @@ def main(argv: list[str] | None = None) -> int:
         f"{mdl['outputs_us']:.0f} us"
     )
     print(
-        f"    Pinocchio: ABA {mdl['aba_us']:.0f} us, forward kinematics {mdl['fk_us']:.0f} "
-        f"us; compiled kernels (numba dispatch included): contacts, joints and wobbling "
-        f"masses {mdl['forces_us']:.1f} us, Euler update {mdl['integrate_us']:.1f} us; the "
-        f"rest is Python glue"
+        f"    per internal step: Pinocchio's forward kinematics {mdl['fk_us']:.0f} us and ABA "
+        f"{mdl['aba_us']:.0f} us; compiled kernels (numba dispatch included): before the "
+        f"ABA (contacts, joints, wobbling masses, saddle patch) {mdl['before_us']:.1f} us, "
+        f"after it (reactions, Euler update) {mdl['after_us']:.1f} us; the rest is Python "
+        f"glue"
     )
     best = max(r["rtf"] for r in res)
     print(
