@@ -119,3 +119,33 @@ def test_map_extrapolates_along_the_end_tangents():
     assert m(0.2 + 1e-9) == pytest.approx(m(0.2 - 1e-9), abs=1e-8)
     assert m.derivative(0.2) == pytest.approx([2 * math.cos(0.4), 0.9 * 0.04 - 1,
                                                math.exp(0.2)], abs=2e-3)
+
+
+def test_rider_arm_ik_skeleton_places_the_body_as_the_full_rider():
+    """The arm map's rider has no wobbling masses (a small Pinocchio data): placed on the
+    motorcycle it takes the full body's skeleton configuration, and its turned-bars IK
+    the same arm angles (the wobblers' joints follow the skeleton, carry nothing the IK
+    reads)."""
+    from cosim.models.control.rider_arm_ik import motorcycle_ports
+    from cosim.models.rider.body import PortKinematics, RiderBody, angles_from_q
+    from cosim.models.rider.init import _dls, place_in_posture
+    from cosim.models.rider.params import load_params, without_wobbling_masses
+
+    ports = motorcycle_ports()
+    bodies = [RiderBody("female", 1.52, 50.0, params=p)
+              for p in (load_params(), without_wobbling_masses(load_params()))]
+    assert bodies[1].model.nv == 41 < bodies[0].model.nv
+    assert bodies[1].weight == pytest.approx(bodies[0].weight, rel=1e-12)
+    angles = []
+    for body in bodies:
+        p = ports(0.0)
+        place_in_posture(body, PortKinematics(p[:, 0:3], p[:, 3:7], p[:, 7:10], p[:, 10:13]))
+        rm = body.rm
+        grips = ports(0.1)[1:3, 0:3]
+        hands = (rm.seg_joint["hand_left"], rm.seg_joint["hand_right"])
+        q, err = _dls(body, body.q.copy(), [(hands[k], rm.hand_point[k], grips[k])
+                                            for k in range(2)], list(ARM_DOFS),
+                      np.ones(len(ARM_DOFS)))  # fmt: skip
+        assert err < 1e-5
+        angles.append(angles_from_q(rm, q))
+    np.testing.assert_array_equal(angles[1], angles[0])

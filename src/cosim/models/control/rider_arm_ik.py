@@ -62,6 +62,7 @@ def rider_arm_ik(gender: str = "male", stature: float = 1.78, mass: float = 78.0
     """IK function steer (rad) -> ``ARM_DOFS`` offsets (rad) from the zero-steer posture."""
     from cosim.models.rider.body import PortKinematics, RiderBody, angles_from_q
     from cosim.models.rider.init import _dls, place_in_posture
+    from cosim.models.rider.params import load_params, without_wobbling_masses
 
     ports = motorcycle_ports(parameter_set, lumped_rider, overrides)
 
@@ -69,7 +70,11 @@ def rider_arm_ik(gender: str = "male", stature: float = 1.78, mass: float = 78.0
         p = ports(steer)
         return PortKinematics(p[:, 0:3], p[:, 3:7], p[:, 7:10], p[:, 10:13])
 
-    body = RiderBody(gender=gender, stature=stature, mass=mass)
+    # kinematics only: the skeleton (the same joints, placements and coordinates; the
+    # wobbling masses' joints follow them and carry nothing the IK reads), a 41-DOF
+    # model whose Pinocchio data is small (the full body's takes ~0.15 s to allocate)
+    body = RiderBody(gender=gender, stature=stature, mass=mass,
+                     params=without_wobbling_masses(load_params()))
     place_in_posture(body, kinematics(0.0))
     rm = body.rm
     columns = [rm.dof_names.index(n) for n in ARM_DOFS]

@@ -171,3 +171,10 @@ def scale_joint_impedance(params: RiderParams, arm_stiffness: float = 1.0,
                         damping=j.damping * trunk_damping)
         joints.append(j)
     return replace(params, joints=tuple(joints))
+
+
+def without_wobbling_masses(params: RiderParams) -> RiderParams:
+    """The same rider with every wobbling mass fraction 0: the segments rigid with
+    their whole mass (the body's mass and the skeleton's kinematics unchanged)."""
+    return replace(params, wobble={k: replace(v, fraction=0.0)
+                                   for k, v in params.wobble.items()})
