@@ -16,7 +16,10 @@ $(STAMP): pyproject.toml
 	$(BIN)/pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
+# byte-compiled sources: set-up does not compile them again in every process (also
+# where PYTHONDONTWRITEBYTECODE keeps Python from caching them itself)
 build: $(STAMP)
+	$(BIN)/python -m compileall -q src
 	$(BIN)/cosim build
 
 run: build
