@@ -45,9 +45,14 @@ and contacts) and loads them before its ABA when another data's are loaded
 stepped by one thread at a time. ``model.model`` keeps the body's own inertias and no
 armature (mass matrix, centre of mass, inverse dynamics).
 
-Speed: one evaluation is Pinocchio's forwardKinematics and ABA around two compiled
-kernels (``kernels``: the contact wrenches; the joint actuators and wobbling masses),
-which read and write Pinocchio's data in place through buffer views (``bind_views``).
+Speed: an internal step is Pinocchio's forwardKinematics, one compiled call
+(``kernels.before_aba``: the contact wrenches, the joint actuators and wobbling masses,
+the saddle patch, the implicit dampers' added inertias and preload), Pinocchio's ABA
+and one compiled call after it (``kernels.after_aba``: the implicit dampers' reactions,
+the mean port reactions, the Euler update); the kernels read and write Pinocchio's
+data in place through buffer views (``bind_views``). Per communication step the law is
+loaded once (``load_law``) and the ports' accelerations, the steering axis and the
+felt torque are compiled too.
 """
 
 from __future__ import annotations
