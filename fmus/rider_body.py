@@ -53,6 +53,7 @@ from cosim.models.rider.body import RiderBody as RiderBodyPair
 from cosim.models.rider.data import angles_from_q, output_values, state_reason
 from cosim.models.rider.data import set_state as set_data_state
 from cosim.models.rider.init import initialise
+from cosim.models.rider.kernels import joint_angles
 from cosim.models.rider.model import rider_model
 from cosim.models.rider.params import load_params, scale_joint_impedance
 from cosim.models.rider.steering import steer_axis_local
@@ -194,7 +195,8 @@ class RiderBody(FmuAdapter):
         self._body = RiderBodyPair.of(rm, self._data)
         self._arm = np.array([rm.dof_names.index(d) for d in ARM_DOFS])
         order = [rm.dof_names.index(d) for d in DOFS]
-        self._dof_out = slice(None) if order == list(range(len(DOFS))) else np.array(order)
+        #: the outputs' DOF order in the model's (None: the same)
+        self._dof_out = None if order == list(range(len(DOFS))) else np.array(order)
         self._placed = False
         self._kinematics_at: np.ndarray | None = None
         self._values = np.zeros(21)  #: ``_output_values``
@@ -250,8 +252,13 @@ class RiderBody(FmuAdapter):
         y[n : n + 9] = self._output_values()[:9]  # pelvis_a, head_a, com
         y[n + 9] = d.seat_penetration
         nd = len(DOFS)
-        y[n + 10 : n + 10 + nd] = angles_from_q(rm, d.q)[self._dof_out]
-        y[n + 10 + nd : n + 10 + 2 * nd] = d.joint_torques[self._dof_out]
+        if self._dof_out is None:  # the model's DOF order: straight into the outputs
+            joint_angles(d.q, rm.sph_q, rm.sph_dof, rm.ang_q, rm.ang_dof,
+                         y[n + 10 : n + 10 + nd])  # fmt: skip
+            y[n + 10 + nd : n + 10 + 2 * nd] = d.joint_torques
+        else:
+            y[n + 10 : n + 10 + nd] = angles_from_q(rm, d.q)[self._dof_out]
+            y[n + 10 + nd : n + 10 + 2 * nd] = d.joint_torques[self._dof_out]
         y[n + 10 + 2 * nd] = d.steer_felt
 
     def _comfort_outputs(self) -> None:
