@@ -127,7 +127,12 @@ class _Logged:
 
     def __init__(self, fmu: Path, name: str) -> None:
         from fmpy import extract, read_model_description
-        from fmpy.fmi2 import FMU2Slave, fmi2CallbackLoggerTYPE
+        from fmpy.fmi2 import (
+            FMU2Slave,
+            defaultCallbacks,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+        )
 
         self.md = read_model_description(str(fmu))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
@@ -136,12 +141,17 @@ class _Logged:
         def logger(env, instance, status, category, message):
             self.messages.append((status, message.decode()))
 
-        self._cb = fmi2CallbackLoggerTYPE(logger)
+        # this instance's own callbacks (fmpy's defaultCallbacks is one struct shared by
+        # every FMU2Slave of the process: setting its logger would send the messages of
+        # every later instance here)
+        self._callbacks = fmi2CallbackFunctions()
+        self._callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+        self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
+        self._callbacks.freeMemory = defaultCallbacks.freeMemory
         self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=extract(str(fmu)),
                                modelIdentifier=self.md.coSimulation.modelIdentifier,
                                instanceName=name)
-        self.slave.instantiate(loggingOn=True)
-        self.slave.callbacks.logger = self._cb
+        self.slave.instantiate(callbacks=self._callbacks, loggingOn=True)
         self.slave.setupExperiment(startTime=0.0)
 
     def free(self, terminate: bool = True) -> None:
