@@ -377,7 +377,7 @@ def euler_advance(
 
 
 # -- one call per evaluation ------------------------------------------------------------
-# numba's dispatch costs ~0.25 us per argument; ``evaluate`` takes the constant index
+# numba's dispatch costs ~0.25 us per argument; ``before_aba`` takes the constant index
 # maps and coefficients packed into one int and one float array (``pack_layout``,
 # ``pack_constants``), and calls the two kernels above without dispatch.
 
@@ -387,7 +387,7 @@ def pack_layout(
     ang_dof: np.ndarray, dof_v: np.ndarray, wob_q: np.ndarray, wob_v: np.ndarray,
     wob_j: np.ndarray, lumbus: np.ndarray,
 ) -> np.ndarray:  # fmt: skip
-    """The index maps of ``evaluate`` as one int64 array: the counts (spherical joints,
+    """The index maps of ``before_aba`` as one int64 array: the counts (spherical joints,
     angle coordinates, DOFs, wobblers), then each map flattened in this order."""
     parts = (contact_joints, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j,
              lumbus)  # fmt: skip
@@ -422,7 +422,7 @@ def _unpack_layout(L: np.ndarray):
     return cj, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j, lumbus
 
 
-#: float constants of ``evaluate``: the fixed-size blocks (contact points (5, 3), seat,
+#: float constants of ``before_aba``: the fixed-size blocks (contact points (5, 3), seat,
 #: grip and peg law vectors, wobbler exponents), then the gains (4, ndof) and wobbler
 #: coefficients (4, nw, 6)
 CONSTANTS = Layout(("points", 3 * len(PORTS)), ("seat", len(SEAT_FIELDS)),
@@ -434,7 +434,7 @@ C_POINTS, C_SEAT, C_GRIP, C_PEG, C_WOB_EXP, C_GAINS = CONSTANTS.offsets.values()
 def pack_constants(points: np.ndarray, seat_p: np.ndarray, grip_p: np.ndarray,
                    peg_p: np.ndarray, wob_exp: np.ndarray, gains: np.ndarray,
                    wob_coef: np.ndarray) -> np.ndarray:  # fmt: skip
-    """The coefficients of ``evaluate`` as one float array, blocks at ``C_*``: contact
+    """The coefficients of ``before_aba`` as one float array, blocks at ``C_*``: contact
     points (5, 3), seat, grip and peg law vectors, wobbler exponents (4,), actuator
     gains (4, ndof), then the wobbler coefficients (4, nw, 6). Refresh a block in place
     when its values change (``constant_views``)."""
@@ -449,37 +449,6 @@ def constant_views(C: np.ndarray, ndof: int, nw: int) -> dict[str, np.ndarray]:
             "grip": C[C_GRIP:C_PEG], "peg": C[C_PEG:C_WOB_EXP],
             "wob_exp": C[C_WOB_EXP:C_GAINS], "gains": C[C_GAINS:g1].reshape(4, ndof),
             "wob_coef": C[g1 : g1 + 24 * nw].reshape(4, nw, 6)}  # fmt: skip
-
-
-@njit
-def evaluate(
-    oM: np.ndarray, vJ: np.ndarray, fJ: np.ndarray, liR: np.ndarray, q: np.ndarray,
-    v: np.ndarray, tau: np.ndarray, ports: np.ndarray, s_ext: float, R_off: np.ndarray,
-    h: float, layout: np.ndarray, consts: np.ndarray, work: np.ndarray, mode: np.ndarray,
-    set_value: np.ndarray, q0: np.ndarray, torque_in: np.ndarray, bias: np.ndarray,
-    disturbance: np.ndarray, integ: np.ndarray, act_tau: np.ndarray,
-) -> float:  # fmt: skip
-    """``contact_wrenches`` then ``generalised_forces`` in one call; returns the seat
-    penetration (m). work (42,): the anchors (6), the new anchors (6), the port
-    reactions (5 x 6). The lumbus disturbance (N m) is written into bias first."""
-    cj, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j, lumbus = _unpack_layout(
-        layout)
-    ndof, nw = layout[2], layout[3]
-    g1 = C_GAINS + 4 * ndof
-    pen = contact_wrenches(
-        oM, vJ, fJ, cj, consts[C_POINTS:C_SEAT].reshape((5, 3)), ports, s_ext, R_off,
-        consts[C_SEAT:C_GRIP], consts[C_GRIP:C_PEG], consts[C_PEG:C_WOB_EXP], h,
-        work[0:6], work[6:12], work[12:42].reshape((5, 6)),
-    )  # fmt: skip
-    for a in range(3):
-        bias[lumbus[a]] = disturbance[a]
-    generalised_forces(
-        q, v, liR, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j,
-        consts[g1 : g1 + 24 * nw].reshape((4, nw, 6)), consts[C_WOB_EXP:C_GAINS],
-        consts[C_GAINS:g1].reshape((4, ndof)), mode, set_value, q0, torque_in, bias, h,
-        integ, act_tau, tau,
-    )  # fmt: skip
-    return pen
 
 
 @njit
@@ -776,18 +745,33 @@ def before_aba(
     patch: np.ndarray, port_acc: np.ndarray, added_law: np.ndarray, added: np.ndarray,
     g: np.ndarray,
 ) -> tuple[float, int]:  # fmt: skip
-    """Everything of one evaluation before the ABA, in one call: ``evaluate``, the
+    """Everything of one evaluation before the ABA, in one call: ``contact_wrenches``
+    then ``generalised_forces`` (the lumbus disturbance, N m, written into bias first;
+    work (42,): the anchors (6), the new anchors (6), the port reactions (5 x 6)), the
     saddle patch (``seat_patch_kernel``, while the seat penetrates; patch (4,): the
     seat's C_z N/m, D_z N s/m, half width and half length m, both 0: no patch), the
     implicit dampers' added inertias of this state into added (5, 2: added_law, a
     peg's row zero while its foot is off: no force from the contact kernel) and their
     ``implicit_damper_preload``. Returns (seat penetration m, bearing: bit k - 3 set
     while foot k bears on its peg)."""
-    pen = evaluate(oM, vJ, fJ, liR, q, v, tau, ports, s_ext, R_off, h, layout, consts,
-                   work, mode, set_value, q0, torque_in, bias, disturbance, integ,
-                   act_tau)  # fmt: skip
+    cj, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j, lumbus = _unpack_layout(
+        layout)
+    ndof, nw = layout[2], layout[3]
+    g1 = C_GAINS + 4 * ndof
+    pen = contact_wrenches(
+        oM, vJ, fJ, cj, consts[C_POINTS:C_SEAT].reshape((5, 3)), ports, s_ext, R_off,
+        consts[C_SEAT:C_GRIP], consts[C_GRIP:C_PEG], consts[C_PEG:C_WOB_EXP], h,
+        work[0:6], work[6:12], work[12:42].reshape((5, 6)),
+    )  # fmt: skip
+    for a in range(3):
+        bias[lumbus[a]] = disturbance[a]
+    generalised_forces(
+        q, v, liR, sph_q, sph_dof, ang_q, ang_dof, dof_v, wob_q, wob_v, wob_j,
+        consts[g1 : g1 + 24 * nw].reshape((4, nw, 6)), consts[C_WOB_EXP:C_GAINS],
+        consts[C_GAINS:g1].reshape((4, ndof)), mode, set_value, q0, torque_in, bias, h,
+        integ, act_tau, tau,
+    )  # fmt: skip
     react = work[12:42].reshape((5, 6))
-    cj = layout[4:9]
     if pen > 0.0 and (patch[2] > 0.0 or patch[3] > 0.0):
         j = cj[0]
         seat_patch_kernel(oM[j], vJ[j], ports[0], s_ext, seat_neutral, react[0], fJ[j],
